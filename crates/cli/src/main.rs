@@ -1,0 +1,55 @@
+//! `opendexgrasp`: one thin binary over the stage crates. Each subcommand group lives in
+//! `cmd/<group>.rs` and only parses flags, calls a library, and prints.
+
+mod cmd;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Open-vocabulary task-oriented dexterous grasping: data, model, evaluation.
+#[derive(Parser, Debug)]
+#[command(name = "opendexgrasp", version, about, long_about = None, propagate_version = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Inspect the hand model (joints, limits, links, point sets).
+    Hand(cmd::hand::Args),
+    /// Penetration depth, intersection volume and contacts of grasps against a mesh.
+    Metrics(cmd::metrics::Args),
+    /// The built-in object pool and mesh importers.
+    Objects(cmd::objects::Args),
+    /// MuJoCo evaluation and settling of grasps.
+    Sim(cmd::sim::Args),
+    /// Throughput benchmarks (figures go into docs/BENCHMARKS.md).
+    Bench(cmd::bench::Args),
+}
+
+/// Exit codes: 0 success, 1 an error while running, 2 bad usage (clap's own).
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Hand(a) => cmd::hand::run(a),
+        Command::Metrics(a) => cmd::metrics::run(a),
+        Command::Objects(a) => cmd::objects::run(a),
+        Command::Sim(a) => cmd::sim::run(a),
+        Command::Bench(a) => cmd::bench::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            // A closed pipe (`opendexgrasp objects list | head`) is not an error.
+            if e.chain().any(|c| c.downcast_ref::<std::io::Error>().is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)) {
+                return ExitCode::SUCCESS;
+            }
+            eprintln!("error: {e}");
+            for cause in e.chain().skip(1) {
+                eprintln!("  caused by: {cause}");
+            }
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,153 @@
+//! The grasp JSON file (documented in `docs/GRASP_FORMAT.md`).
+//!
+//! Accepted shapes:
+//! - one grasp: `{"action": [31 numbers]}`
+//! - many grasps: `{"grasps": [{"action": [...]}, ...]}` with optional `"object"` and `"frame"`.
+//!
+//! `action` is `[translation_m 3, rot6d 6, joints_rad 22]` in the object frame.
+
+use crate::action::GraspAction;
+use crate::error::CoreError;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// One grasp entry as stored in the file.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GraspEntry {
+    /// `[t 3, r6d 6, q 22]`, object frame.
+    pub action: Vec<f64>,
+    /// Optional pregrasp (opened and backed off) in the same layout.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pregrasp: Option<Vec<f64>>,
+    /// Optional squeeze target in the same layout.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub squeeze: Option<Vec<f64>>,
+}
+
+/// A file of grasps on one object.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GraspFile {
+    /// Format tag, `opendexgrasp.grasps/1` when written by this project.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub format: Option<String>,
+    /// The object the grasps are for (a built-in id or a mesh path), if known.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub object: Option<String>,
+    /// The frame of the actions; only `"object"` is accepted.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frame: Option<String>,
+    /// The grasps.
+    pub grasps: Vec<GraspEntry>,
+}
+
+/// A parsed grasp with its optional pregrasp and squeeze.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ParsedGrasp {
+    pub grasp: GraspAction,
+    pub pregrasp: Option<GraspAction>,
+    pub squeeze: Option<GraspAction>,
+}
+
+impl GraspFile {
+    /// The current format tag.
+    pub const FORMAT: &'static str = "opendexgrasp.grasps/1";
+
+    /// Builds a file from parsed grasps.
+    pub fn from_actions(object: Option<String>, grasps: &[GraspAction]) -> Self {
+        GraspFile {
+            format: Some(Self::FORMAT.into()),
+            object,
+            frame: Some("object".into()),
+            grasps: grasps.iter().map(|a| GraspEntry { action: a.to_vec(), pregrasp: None, squeeze: None }).collect(),
+        }
+    }
+
+    /// Reads either shape from `path`, validating every action.
+    pub fn read(path: &Path) -> Result<(Self, Vec<ParsedGrasp>), CoreError> {
+        let err = |reason: String| CoreError::GraspFile { path: path.display().to_string(), reason };
+        let text = std::fs::read_to_string(path).map_err(|e| err(e.to_string()))?;
+        Self::parse(&text).map_err(|e| match e {
+            CoreError::GraspFile { reason, .. } => err(reason),
+            other => err(other.to_string()),
+        })
+    }
+
+    /// Parses either shape from a string (errors name the grasp index).
+    pub fn parse(text: &str) -> Result<(Self, Vec<ParsedGrasp>), CoreError> {
+        let value: serde_json::Value = serde_json::from_str(text)
+            .map_err(|e| CoreError::GraspFile { path: "<input>".into(), reason: format!("not valid JSON: {e}") })?;
+        let file: GraspFile = if value.get("grasps").is_some() {
+            serde_json::from_value(value)
+        } else {
+            serde_json::from_value::<GraspEntry>(value).map(|g| GraspFile { grasps: vec![g], ..Default::default() })
+        }
+        .map_err(|e| CoreError::GraspFile { path: "<input>".into(), reason: e.to_string() })?;
+        if let Some(frame) = &file.frame {
+            if frame != "object" {
+                return Err(CoreError::GraspFile {
+                    path: "<input>".into(),
+                    reason: format!("frame {frame:?} is not supported; expected \"object\""),
+                });
+            }
+        }
+        if file.grasps.is_empty() {
+            return Err(CoreError::GraspFile { path: "<input>".into(), reason: "no grasps in the file".into() });
+        }
+        let mut parsed = Vec::with_capacity(file.grasps.len());
+        for (i, g) in file.grasps.iter().enumerate() {
+            let one = |v: &Vec<f64>, field: &str| GraspAction::try_from_slice(v, &format!("grasps[{i}].{field}"));
+            parsed.push(ParsedGrasp {
+                grasp: one(&g.action, "action")?,
+                pregrasp: g.pregrasp.as_ref().map(|v| one(v, "pregrasp")).transpose()?,
+                squeeze: g.squeeze.as_ref().map(|v| one(v, "squeeze")).transpose()?,
+            });
+        }
+        Ok((file, parsed))
+    }
+
+    /// Writes the file atomically (temporary name, then rename).
+    pub fn write(&self, path: &Path) -> Result<(), CoreError> {
+        let err = |reason: String| CoreError::GraspFile { path: path.display().to_string(), reason };
+        let text = serde_json::to_string_pretty(self).map_err(|e| err(e.to_string()))?;
+        let tmp = path.with_extension("json.part");
+        std::fs::write(&tmp, text).map_err(|e| err(e.to_string()))?;
+        std::fs::rename(&tmp, path).map_err(|e| err(e.to_string()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn action_json(n: usize) -> String {
+        let mut v = vec![0.0; n];
+        if n > 7 {
+            v[3] = 1.0;
+            v[7] = 1.0;
+        }
+        serde_json::to_string(&v).unwrap()
+    }
+
+    #[test]
+    fn single_and_many_shapes_parse() {
+        let (_, one) = GraspFile::parse(&format!("{{\"action\": {}}}", action_json(31))).unwrap();
+        assert_eq!(one.len(), 1);
+        let many = format!("{{\"grasps\": [{{\"action\": {a}}}, {{\"action\": {a}}}]}}", a = action_json(31));
+        assert_eq!(GraspFile::parse(&many).unwrap().1.len(), 2);
+    }
+
+    #[test]
+    fn errors_name_the_grasp_and_the_problem() {
+        let bad = format!("{{\"grasps\": [{{\"action\": {}}}, {{\"action\": {}}}]}}", action_json(31), action_json(30));
+        let e = GraspFile::parse(&bad).unwrap_err().to_string();
+        assert!(e.contains("grasps[1].action") && e.contains("30"), "{e}");
+        let e = GraspFile::parse("{\"action\": [1, 2,").unwrap_err().to_string();
+        assert!(e.contains("not valid JSON"), "{e}");
+        let e = GraspFile::parse(&format!("{{\"grasps\": [{{\"action\": {}, \"extra\": 1}}]}}", action_json(31)))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("extra"), "{e}");
+    }
+}
