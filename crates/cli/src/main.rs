@@ -24,8 +24,10 @@ enum Command {
     Objects(cmd::objects::Args),
     /// MuJoCo evaluation and settling of grasps.
     Sim(cmd::sim::Args),
-    /// Throughput benchmarks (figures go into docs/BENCHMARKS.md).
-    Bench(cmd::bench::Args),
+    /// OpenDex-Scale grasp synthesis over the object pool.
+    Synth(cmd::synth::Args),
+    /// DexGraspBench interoperability: its grasp records and its verdicts.
+    Peer(cmd::peer::Args),
 }
 
 /// Exit codes: 0 success, 1 an error while running, 2 bad usage (clap's own).
@@ -36,7 +38,8 @@ fn main() -> ExitCode {
         Command::Metrics(a) => cmd::metrics::run(a),
         Command::Objects(a) => cmd::objects::run(a),
         Command::Sim(a) => cmd::sim::run(a),
-        Command::Bench(a) => cmd::bench::run(a),
+        Command::Synth(a) => cmd::synth::run(a),
+        Command::Peer(a) => cmd::peer::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,6 +1,8 @@
-//! One module per subcommand group.
-pub mod bench;
+//! One module per subcommand group; each group has its own `bench` subcommand where it has
+//! figures for docs/BENCHMARKS.md.
 pub mod hand;
 pub mod metrics;
 pub mod objects;
+pub mod peer;
 pub mod sim;
+pub mod synth;

@@ -1,0 +1,1 @@
+//! Interoperability with DexGraspBench: its grasp records, the Menagerie Shadow Hand mapping, and its six-direction protocol.

@@ -1,0 +1,1 @@
+//! MJCF hand loading, forward kinematics with analytic Jacobians, link meshes, surface and contact-candidate points, collision spheres.
