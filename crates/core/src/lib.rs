@@ -17,6 +17,7 @@ pub mod error;
 pub mod grasp_file;
 pub mod math;
 pub mod mesh;
+pub mod paths;
 pub mod rotation;
 
 pub use action::{ACTION_DIM, GraspAction, NUM_FINGER_JOINTS};
