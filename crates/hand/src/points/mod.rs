@@ -1,0 +1,1 @@
+//! Point sets on the hand: dense surface points, contact candidates, collision spheres.
