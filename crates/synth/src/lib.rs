@@ -12,7 +12,9 @@
 
 pub mod energy;
 pub mod error;
+pub mod init;
 pub mod kinematics;
+pub mod optimize;
 pub mod surface;
 #[cfg(test)]
 pub(crate) mod test_hand;
