@@ -232,3 +232,115 @@ impl HandModel {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn random_action(hand: &HandModel, rng: &mut ChaCha8Rng) -> GraspAction {
+        let mut v = vec![0.0; ACTION_DIM];
+        for k in 0..3 {
+            v[k] = rng.random_range(-0.2..0.2);
+        }
+        // Raw (not orthonormal) 6D numbers, so the Gram–Schmidt derivative is exercised.
+        for k in 3..9 {
+            v[k] = rng.random_range(-1.0..1.0);
+        }
+        v[3] += 1.5;
+        v[7] += 1.5;
+        for (j, &(lo, hi)) in hand.joint_limits_rad().iter().enumerate() {
+            v[9 + j] = rng.random_range(lo..=hi);
+        }
+        GraspAction::try_from_slice(&v, "random action").unwrap()
+    }
+
+    #[test]
+    fn point_jacobian_matches_central_differences() {
+        let hand = HandModel::try_shadow_default().expect("run bash scripts/setup");
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let h = 1e-6;
+        let mut worst = 0.0f64;
+        for _ in 0..20 {
+            let action = random_action(&hand, &mut rng);
+            let pose = hand.forward(&action).unwrap();
+            let link = rng.random_range(0..hand.links().len());
+            let point = Point3::new(
+                rng.random_range(-0.02..0.02),
+                rng.random_range(-0.02..0.02),
+                rng.random_range(0.0..0.04),
+            );
+            let jac = hand.point_jacobian(&pose, link, &point);
+            let base = action.to_vec();
+            for k in 0..ACTION_DIM {
+                let mut plus = base.clone();
+                plus[k] += h;
+                let mut minus = base.clone();
+                minus[k] -= h;
+                let pp = hand
+                    .forward(&GraspAction::try_from_slice(&plus, "plus").unwrap())
+                    .unwrap();
+                let pm = hand
+                    .forward(&GraspAction::try_from_slice(&minus, "minus").unwrap())
+                    .unwrap();
+                let fd = (hand.point_in_object(&pp, link, &point)
+                    - hand.point_in_object(&pm, link, &point))
+                    / (2.0 * h);
+                let err = (jac.column(k) - fd).norm();
+                worst = worst.max(err);
+                assert!(
+                    err < 1e-7,
+                    "column {k} (link {}): analytic {} vs finite difference {}",
+                    hand.links()[link].name,
+                    jac.column(k),
+                    fd
+                );
+            }
+            // Joints that do not drive the link have zero columns.
+            for j in 0..hand.num_joints() {
+                if !hand.driving_joints(link).contains(&j) {
+                    assert_eq!(jac.column(9 + j).norm(), 0.0);
+                }
+            }
+        }
+        assert!(worst > 0.0);
+    }
+
+    #[test]
+    fn forward_into_reuses_buffers_and_agrees_with_forward() {
+        let hand = HandModel::try_shadow_default().expect("run bash scripts/setup");
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let action = random_action(&hand, &mut rng).try_canonical().unwrap();
+        let a = hand.forward(&action).unwrap();
+        let mut b = hand.empty_pose();
+        hand.forward_into(&action.try_root_pose().unwrap(), &action.joints_rad, &mut b)
+            .unwrap();
+        for (x, y) in a.object_from_link.iter().zip(&b.object_from_link) {
+            assert!((x.translation.vector - y.translation.vector).norm() < 1e-12);
+            assert!(x.rotation.angle_to(&y.rotation) < 1e-9);
+        }
+    }
+
+    #[test]
+    fn bad_joint_inputs_are_errors() {
+        let hand = HandModel::try_shadow_default().expect("run bash scripts/setup");
+        let e = hand
+            .forward_with_root(&Iso3::identity(), &[0.0; 3])
+            .unwrap_err();
+        assert!(
+            matches!(
+                e,
+                HandError::JointCountMismatch {
+                    expected: 22,
+                    got: 3
+                }
+            ),
+            "{e}"
+        );
+        let mut q = vec![0.0; 22];
+        q[4] = f64::NAN;
+        let e = hand.forward_with_root(&Iso3::identity(), &q).unwrap_err();
+        assert!(e.to_string().contains("robot0:MFJ3"), "{e}");
+    }
+}
