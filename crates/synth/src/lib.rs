@@ -15,6 +15,7 @@ pub mod error;
 pub mod init;
 pub mod kinematics;
 pub mod optimize;
+pub mod shard;
 pub mod surface;
 #[cfg(test)]
 pub(crate) mod test_hand;

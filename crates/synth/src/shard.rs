@@ -1,0 +1,492 @@
+//! OpenDex-Scale shards: one Parquet file per object, one row per kept grasp (schema in
+//! `docs/DATASET.md`), plus a JSON summary per object that records the yield.
+//!
+//! Writes are atomic: the shard and the summary are written to `*.part` names and renamed;
+//! the summary is renamed last, so an object counts as finished exactly when its summary
+//! exists, and a killed run leaves at most `*.part` files, which the next run removes.
+
+use crate::error::SynthError;
+use odg_core::ACTION_DIM;
+use parquet::basic::Compression;
+use parquet::data_type::{BoolType, ByteArray, ByteArrayType, DoubleType, Int32Type, Int64Type};
+use parquet::file::properties::WriterProperties;
+use parquet::file::reader::{FileReader, SerializedFileReader};
+use parquet::file::writer::SerializedFileWriter;
+use parquet::record::{ListAccessor, RowAccessor};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// The Parquet schema of a shard (documented column by column in `docs/DATASET.md`).
+pub const SHARD_SCHEMA: &str = "
+message opendexgrasp_scale_grasp {
+  required binary object_id (STRING);
+  required binary category (STRING);
+  required int32 grasp_index;
+  required int64 seed;
+  required group grasp (LIST) { repeated group list { required double element; } }
+  required group pregrasp (LIST) { repeated group list { required double element; } }
+  required group squeeze (LIST) { repeated group list { required double element; } }
+  required double energy_total;
+  required double energy_force_closure;
+  required double energy_distance_m;
+  required double energy_penetration_object_m;
+  required double energy_penetration_hand_m;
+  required double energy_self_penetration_m;
+  required double energy_joint_limits_rad;
+  required double penetration_depth_m;
+  required group contact_links (LIST) { repeated group list { required binary element (STRING); } }
+  required group contact_parts (LIST) { repeated group list { required binary element (STRING); } }
+  required group contact_shares (LIST) { repeated group list { required double element; } }
+  required boolean sim_paper_success;
+  required double sim_paper_displacement_m;
+  required boolean sim_six_success;
+  required int32 sim_six_directions_passed;
+}";
+
+/// One kept grasp: one row of a shard.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GraspRecord {
+    /// The object's id in the pool (`mug/003`).
+    pub object_id: String,
+    /// The object's category (`mug`).
+    pub category: String,
+    /// The candidate's index within the object (unique per object and seed).
+    pub grasp_index: u32,
+    /// The run seed.
+    pub seed: u64,
+    /// `[t 3, r6d 6, q 22]`, object frame: the optimised grasp.
+    pub grasp: [f64; ACTION_DIM],
+    /// Fingers opened and the hand backed off along the palm normal.
+    pub pregrasp: [f64; ACTION_DIM],
+    /// Joints closed further towards the object (the position-drive target).
+    pub squeeze: [f64; ACTION_DIM],
+    pub energy_total: f64,
+    pub energy_force_closure: f64,
+    pub energy_distance_m: f64,
+    pub energy_penetration_object_m: f64,
+    pub energy_penetration_hand_m: f64,
+    pub energy_self_penetration_m: f64,
+    pub energy_joint_limits_rad: f64,
+    /// Deepest hand surface point inside the object, metres (0 when none is inside).
+    pub penetration_depth_m: f64,
+    /// Contact summary: parallel lists of link name, object part and share of contact points.
+    pub contact_links: Vec<String>,
+    pub contact_parts: Vec<String>,
+    pub contact_shares: Vec<f64>,
+    /// The paper's simulation protocol (odg-sim): success and object displacement, metres.
+    pub sim_paper_success: bool,
+    pub sim_paper_displacement_m: f64,
+    /// The six-direction protocol: success and how many of the 6 directions held.
+    pub sim_six_success: bool,
+    pub sim_six_directions_passed: i32,
+}
+
+/// Why an object produced no kept grasp, or how many it did.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectSummary {
+    pub object_id: String,
+    pub category: String,
+    pub seed: u64,
+    /// Candidates optimised.
+    pub candidates: usize,
+    /// Candidates that passed the energy filters, then the depth filter, then simulation.
+    pub passed_energy: usize,
+    pub passed_depth: usize,
+    pub passed_sim: usize,
+    /// Rows in the shard.
+    pub kept: usize,
+    /// `kept / candidates`.
+    pub yield_fraction: f64,
+    /// Among kept grasps: share that passed the six-direction protocol, and mean depth (m).
+    pub six_direction_success_rate: Option<f64>,
+    pub mean_penetration_depth_m: Option<f64>,
+    /// Wall time spent on the object, seconds.
+    pub seconds: f64,
+    /// Why nothing was kept (too large, too thin, no candidate passed a filter), if so.
+    pub no_grasp_reason: Option<String>,
+}
+
+/// The file names of an object's shard and summary in `dir` (`/` in ids becomes `__`).
+pub fn object_paths(dir: &Path, object_id: &str) -> (PathBuf, PathBuf) {
+    let stem: String = object_id
+        .chars()
+        .map(|c| if c == '/' || c == '\\' { '_' } else { c })
+        .collect::<String>()
+        .replace('_', "__");
+    (
+        dir.join(format!("{stem}.parquet")),
+        dir.join(format!("{stem}.summary.json")),
+    )
+}
+
+/// Whether `object_id` is finished in `dir` (its summary exists and parses).
+pub fn is_finished(dir: &Path, object_id: &str) -> bool {
+    read_summary(&object_paths(dir, object_id).1).is_ok()
+}
+
+/// Removes `*.part` leftovers of a killed run in `dir`; returns how many were removed.
+pub fn remove_partial_files(dir: &Path) -> Result<usize, SynthError> {
+    let err = |e: std::io::Error| SynthError::Shard {
+        path: dir.display().to_string(),
+        reason: e.to_string(),
+    };
+    let mut n = 0;
+    for entry in std::fs::read_dir(dir).map_err(err)? {
+        let path = entry.map_err(err)?.path();
+        if path.extension().is_some_and(|e| e == "part") {
+            std::fs::remove_file(&path).map_err(err)?;
+            n += 1;
+        }
+    }
+    Ok(n)
+}
+
+fn part_path(path: &Path) -> PathBuf {
+    let mut s = path.as_os_str().to_owned();
+    s.push(".part");
+    PathBuf::from(s)
+}
+
+/// Writes an object's shard, then its summary, each atomically. `before_summary` runs between
+/// the two renames (tests use it to simulate a kill there).
+pub fn write_object(
+    dir: &Path,
+    records: &[GraspRecord],
+    summary: &ObjectSummary,
+    before_summary: impl FnOnce(),
+) -> Result<(), SynthError> {
+    let (shard, summary_path) = object_paths(dir, &summary.object_id);
+    let tmp = part_path(&shard);
+    write_parquet(&tmp, records)?;
+    std::fs::rename(&tmp, &shard).map_err(|e| SynthError::Shard {
+        path: shard.display().to_string(),
+        reason: e.to_string(),
+    })?;
+    before_summary();
+    let tmp = part_path(&summary_path);
+    let text = serde_json::to_string_pretty(summary).expect("summary serialises (plain data)");
+    std::fs::write(&tmp, text).map_err(|e| SynthError::Shard {
+        path: tmp.display().to_string(),
+        reason: e.to_string(),
+    })?;
+    std::fs::rename(&tmp, &summary_path).map_err(|e| SynthError::Shard {
+        path: summary_path.display().to_string(),
+        reason: e.to_string(),
+    })
+}
+
+/// Reads an object summary.
+pub fn read_summary(path: &Path) -> Result<ObjectSummary, SynthError> {
+    let err = |reason: String| SynthError::Shard {
+        path: path.display().to_string(),
+        reason,
+    };
+    let text = std::fs::read_to_string(path).map_err(|e| err(e.to_string()))?;
+    serde_json::from_str(&text).map_err(|e| err(format!("not an object summary: {e}")))
+}
+
+/// Levels of a `required group (LIST) { repeated group list { required element } }` column.
+fn list_levels(lengths: impl Iterator<Item = usize>) -> (Vec<i16>, Vec<i16>) {
+    let (mut def, mut rep) = (Vec::new(), Vec::new());
+    for n in lengths {
+        if n == 0 {
+            def.push(0);
+            rep.push(0);
+        }
+        for i in 0..n {
+            def.push(1);
+            rep.push(if i == 0 { 0 } else { 1 });
+        }
+    }
+    (def, rep)
+}
+
+/// Writes `records` to a Parquet file at `path` (uncompressed; any Parquet reader opens it).
+pub fn write_parquet(path: &Path, records: &[GraspRecord]) -> Result<(), SynthError> {
+    let err = |reason: String| SynthError::Shard {
+        path: path.display().to_string(),
+        reason,
+    };
+    let schema = Arc::new(
+        parquet::schema::parser::parse_message_type(SHARD_SCHEMA)
+            .expect("SHARD_SCHEMA parses (a constant)"),
+    );
+    let props = Arc::new(
+        WriterProperties::builder()
+            .set_compression(Compression::UNCOMPRESSED)
+            .build(),
+    );
+    let file = std::fs::File::create(path).map_err(|e| err(e.to_string()))?;
+    let mut writer =
+        SerializedFileWriter::new(file, schema, props).map_err(|e| err(e.to_string()))?;
+    let mut rg = writer.next_row_group().map_err(|e| err(e.to_string()))?;
+    let r = records;
+    let strings = |f: &dyn Fn(&GraspRecord) -> &str| {
+        r.iter().map(|x| ByteArray::from(f(x))).collect::<Vec<_>>()
+    };
+    let doubles = |f: &dyn Fn(&GraspRecord) -> f64| r.iter().map(f).collect::<Vec<_>>();
+    let actions = |f: &dyn Fn(&GraspRecord) -> &[f64; ACTION_DIM]| {
+        let values: Vec<f64> = r.iter().flat_map(|x| f(x).iter().copied()).collect();
+        let (d, p) = list_levels(r.iter().map(|_| ACTION_DIM));
+        (values, d, p)
+    };
+    macro_rules! column {
+        ($ty:ty, $values:expr) => {
+            column!($ty, $values, None, None)
+        };
+        ($ty:ty, $values:expr, $def:expr, $rep:expr) => {{
+            let mut col = rg
+                .next_column()
+                .map_err(|e| err(e.to_string()))?
+                .expect("schema has this column");
+            col.typed::<$ty>()
+                .write_batch(&$values, $def, $rep)
+                .map_err(|e| err(e.to_string()))?;
+            col.close().map_err(|e| err(e.to_string()))?;
+        }};
+    }
+    column!(ByteArrayType, strings(&|x| &x.object_id));
+    column!(ByteArrayType, strings(&|x| &x.category));
+    column!(
+        Int32Type,
+        r.iter().map(|x| x.grasp_index as i32).collect::<Vec<_>>()
+    );
+    column!(
+        Int64Type,
+        r.iter().map(|x| x.seed as i64).collect::<Vec<_>>()
+    );
+    fn grasp_of(x: &GraspRecord) -> &[f64; ACTION_DIM] {
+        &x.grasp
+    }
+    fn pregrasp_of(x: &GraspRecord) -> &[f64; ACTION_DIM] {
+        &x.pregrasp
+    }
+    fn squeeze_of(x: &GraspRecord) -> &[f64; ACTION_DIM] {
+        &x.squeeze
+    }
+    for f in [grasp_of, pregrasp_of, squeeze_of] {
+        let (v, d, p) = actions(&f);
+        column!(DoubleType, v, Some(&d), Some(&p));
+    }
+    column!(DoubleType, doubles(&|x| x.energy_total));
+    column!(DoubleType, doubles(&|x| x.energy_force_closure));
+    column!(DoubleType, doubles(&|x| x.energy_distance_m));
+    column!(DoubleType, doubles(&|x| x.energy_penetration_object_m));
+    column!(DoubleType, doubles(&|x| x.energy_penetration_hand_m));
+    column!(DoubleType, doubles(&|x| x.energy_self_penetration_m));
+    column!(DoubleType, doubles(&|x| x.energy_joint_limits_rad));
+    column!(DoubleType, doubles(&|x| x.penetration_depth_m));
+    let (d, p) = list_levels(r.iter().map(|x| x.contact_links.len()));
+    column!(
+        ByteArrayType,
+        r.iter()
+            .flat_map(|x| x.contact_links.iter().map(|s| ByteArray::from(s.as_str())))
+            .collect::<Vec<_>>(),
+        Some(&d),
+        Some(&p)
+    );
+    let (d, p) = list_levels(r.iter().map(|x| x.contact_parts.len()));
+    column!(
+        ByteArrayType,
+        r.iter()
+            .flat_map(|x| x.contact_parts.iter().map(|s| ByteArray::from(s.as_str())))
+            .collect::<Vec<_>>(),
+        Some(&d),
+        Some(&p)
+    );
+    let (d, p) = list_levels(r.iter().map(|x| x.contact_shares.len()));
+    column!(
+        DoubleType,
+        r.iter()
+            .flat_map(|x| x.contact_shares.iter().copied())
+            .collect::<Vec<_>>(),
+        Some(&d),
+        Some(&p)
+    );
+    column!(
+        BoolType,
+        r.iter().map(|x| x.sim_paper_success).collect::<Vec<_>>()
+    );
+    column!(DoubleType, doubles(&|x| x.sim_paper_displacement_m));
+    column!(
+        BoolType,
+        r.iter().map(|x| x.sim_six_success).collect::<Vec<_>>()
+    );
+    column!(
+        Int32Type,
+        r.iter()
+            .map(|x| x.sim_six_directions_passed)
+            .collect::<Vec<_>>()
+    );
+    rg.close().map_err(|e| err(e.to_string()))?;
+    let file = writer.into_inner().map_err(|e| err(e.to_string()))?;
+    file.sync_all().map_err(|e| err(e.to_string()))
+}
+
+/// Reads a shard back (every column; errors name the file and the field).
+pub fn read_parquet(path: &Path) -> Result<Vec<GraspRecord>, SynthError> {
+    let err = |reason: String| SynthError::Shard {
+        path: path.display().to_string(),
+        reason,
+    };
+    let file = std::fs::File::open(path).map_err(|e| err(e.to_string()))?;
+    let reader =
+        SerializedFileReader::new(file).map_err(|e| err(format!("not a Parquet file: {e}")))?;
+    let mut out = Vec::new();
+    for (i, row) in reader
+        .get_row_iter(None)
+        .map_err(|e| err(e.to_string()))?
+        .enumerate()
+    {
+        let row = row.map_err(|e| err(format!("row {i}: {e}")))?;
+        let f = |e: parquet::errors::ParquetError| err(format!("row {i}: {e}"));
+        let doubles = |k: usize| -> Result<Vec<f64>, SynthError> {
+            let l = row.get_list(k).map_err(f)?;
+            (0..l.len()).map(|j| l.get_double(j).map_err(f)).collect()
+        };
+        let strings = |k: usize| -> Result<Vec<String>, SynthError> {
+            let l = row.get_list(k).map_err(f)?;
+            (0..l.len())
+                .map(|j| l.get_string(j).map(|s| s.clone()).map_err(f))
+                .collect()
+        };
+        let action = |k: usize, name: &str| -> Result<[f64; ACTION_DIM], SynthError> {
+            doubles(k)?.try_into().map_err(|v: Vec<f64>| {
+                err(format!(
+                    "row {i}: `{name}` has {} numbers, expected {ACTION_DIM}",
+                    v.len()
+                ))
+            })
+        };
+        out.push(GraspRecord {
+            object_id: row.get_string(0).map_err(f)?.clone(),
+            category: row.get_string(1).map_err(f)?.clone(),
+            grasp_index: row.get_int(2).map_err(f)? as u32,
+            seed: row.get_long(3).map_err(f)? as u64,
+            grasp: action(4, "grasp")?,
+            pregrasp: action(5, "pregrasp")?,
+            squeeze: action(6, "squeeze")?,
+            energy_total: row.get_double(7).map_err(f)?,
+            energy_force_closure: row.get_double(8).map_err(f)?,
+            energy_distance_m: row.get_double(9).map_err(f)?,
+            energy_penetration_object_m: row.get_double(10).map_err(f)?,
+            energy_penetration_hand_m: row.get_double(11).map_err(f)?,
+            energy_self_penetration_m: row.get_double(12).map_err(f)?,
+            energy_joint_limits_rad: row.get_double(13).map_err(f)?,
+            penetration_depth_m: row.get_double(14).map_err(f)?,
+            contact_links: strings(15)?,
+            contact_parts: strings(16)?,
+            contact_shares: doubles(17)?,
+            sim_paper_success: row.get_bool(18).map_err(f)?,
+            sim_paper_displacement_m: row.get_double(19).map_err(f)?,
+            sim_six_success: row.get_bool(20).map_err(f)?,
+            sim_six_directions_passed: row.get_int(21).map_err(f)?,
+        });
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    pub(crate) fn record(i: u32) -> GraspRecord {
+        let mut grasp = [0.0; ACTION_DIM];
+        for (k, v) in grasp.iter_mut().enumerate() {
+            *v = k as f64 * 0.01 + i as f64;
+        }
+        GraspRecord {
+            object_id: "mug/003".into(),
+            category: "mug".into(),
+            grasp_index: i,
+            seed: 42,
+            grasp,
+            pregrasp: grasp.map(|v| v + 1.0),
+            squeeze: grasp.map(|v| v - 1.0),
+            energy_total: 0.5,
+            energy_force_closure: 0.1,
+            energy_distance_m: 0.002,
+            energy_penetration_object_m: 0.0,
+            energy_penetration_hand_m: 0.0001,
+            energy_self_penetration_m: 0.0,
+            energy_joint_limits_rad: 0.0,
+            penetration_depth_m: 0.0012,
+            contact_links: if i % 2 == 0 {
+                vec!["robot0:ffdistal".into(), "robot0:thdistal".into()]
+            } else {
+                vec![]
+            },
+            contact_parts: if i % 2 == 0 {
+                vec!["handle".into(), "body".into()]
+            } else {
+                vec![]
+            },
+            contact_shares: if i % 2 == 0 { vec![0.25, 0.75] } else { vec![] },
+            sim_paper_success: true,
+            sim_paper_displacement_m: 0.004,
+            sim_six_success: i % 3 != 0,
+            sim_six_directions_passed: 5,
+        }
+    }
+
+    #[test]
+    fn parquet_round_trip_keeps_every_field() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("x.parquet");
+        let records: Vec<GraspRecord> = (0..5).map(record).collect();
+        write_parquet(&path, &records).unwrap();
+        assert_eq!(read_parquet(&path).unwrap(), records);
+        write_parquet(&path, &[]).unwrap();
+        assert!(read_parquet(&path).unwrap().is_empty());
+    }
+
+    #[test]
+    fn a_truncated_shard_is_an_error_naming_the_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("x.parquet");
+        write_parquet(&path, &[record(0)]).unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
+        let e = read_parquet(&path).unwrap_err().to_string();
+        assert!(e.contains("x.parquet"), "{e}");
+    }
+
+    #[test]
+    fn object_is_finished_only_after_its_summary_lands() {
+        let dir = tempfile::tempdir().unwrap();
+        let summary = ObjectSummary {
+            object_id: "mug/003".into(),
+            category: "mug".into(),
+            seed: 42,
+            candidates: 4,
+            passed_energy: 2,
+            passed_depth: 2,
+            passed_sim: 1,
+            kept: 1,
+            yield_fraction: 0.25,
+            six_direction_success_rate: Some(1.0),
+            mean_penetration_depth_m: Some(0.001),
+            seconds: 1.0,
+            no_grasp_reason: None,
+        };
+        let result = std::panic::catch_unwind(|| {
+            write_object(dir.path(), &[record(0)], &summary, || {
+                panic!("killed between the shard and the summary")
+            })
+            .ok();
+        });
+        assert!(result.is_err());
+        assert!(
+            !is_finished(dir.path(), "mug/003"),
+            "a shard without its summary must not count as finished"
+        );
+        write_object(dir.path(), &[record(0)], &summary, || {}).unwrap();
+        assert!(is_finished(dir.path(), "mug/003"));
+        let (shard, _) = object_paths(dir.path(), "mug/003");
+        assert_eq!(shard.file_name().unwrap(), "mug__003.parquet");
+        std::fs::write(dir.path().join("other.parquet.part"), b"half").unwrap();
+        assert_eq!(remove_partial_files(dir.path()).unwrap(), 1);
+    }
+}
