@@ -1,0 +1,111 @@
+//! The built-in categories: per category its split, parts with semantics, canonical frame, and
+//! a seeded shape generator that composes an [`Sdf`] from primitives.
+//!
+//! Frames (all categories): right-handed, metres, z up, the object's tight bounding box centred
+//! at the origin after generation (see [`crate::pool`]). Each category's `canonical_frame`
+//! says where its x axis points (e.g. "handle towards +x").
+
+
+use crate::part::PartDef;
+use crate::sdf::Sdf;
+use odg_core::math::Real;
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+/// Whether a category needs a task-oriented grasp (holding a knife by its handle to cut) or
+/// only a stable one (pick and place), as the paper's test split defines it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Functionality {
+    /// Task-oriented grasping is required.
+    Functional,
+    /// Any stable grasp is acceptable.
+    NonFunctional,
+}
+
+/// Whether a category's instances may enter training data.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Exposure {
+    /// Trained on, except its 3 held-out test instances.
+    Seen,
+    /// Never in any training set; evaluated only.
+    Unseen,
+}
+
+/// The per-instance inputs of a shape generator.
+pub struct ShapeCtx<'a> {
+    /// Seeded generator for shape variety (ChaCha8, one stream per instance).
+    pub rng: &'a mut ChaCha8Rng,
+    /// The instance's size quantile in `(0, 1)`: instances of a category are stratified over
+    /// it, so their sizes cover the category's range evenly.
+    pub size_u: Real,
+}
+
+impl ShapeCtx<'_> {
+    /// The size-driven value between `lo` and `hi` (linear in [`ShapeCtx::size_u`]).
+    pub fn size(&self, lo: Real, hi: Real) -> Real {
+        lo + (hi - lo) * self.size_u
+    }
+    /// A uniform draw in `[lo, hi)` for shape variety independent of size.
+    pub fn vary(&mut self, lo: Real, hi: Real) -> Real {
+        if hi > lo { self.rng.random_range(lo..hi) } else { lo }
+    }
+    /// A fair coin.
+    pub fn coin(&mut self) -> bool {
+        self.rng.random_bool(0.5)
+    }
+}
+
+/// A built-in category.
+#[derive(Clone, Copy)]
+pub struct CategorySpec {
+    /// Name as used in ids (`frying_pan/003`): lower case, underscores.
+    pub name: &'static str,
+    /// Functional or non-functional (the paper's test split).
+    pub functionality: Functionality,
+    /// Seen or unseen (unseen categories never enter training).
+    pub exposure: Exposure,
+    /// Parts, indexed by the part ids the generator writes.
+    pub parts: &'static [PartDef],
+    /// How the category's canonical frame is laid out (z up; what +x means).
+    pub canonical_frame: &'static str,
+    /// The number of size classes the generator's size range is designed to give (1, 2 or 3);
+    /// the size-class rule computes the real number from the diagonals, and a test checks
+    /// that they agree.
+    pub designed_size_classes: u8,
+    /// Thinnest feature, metres (a blade's thickness); the mesher's cell is at most half of it.
+    pub min_feature_m: Real,
+    /// The shape generator.
+    pub build: fn(&mut ShapeCtx<'_>) -> Sdf,
+}
+
+impl std::fmt::Debug for CategorySpec {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CategorySpec").field("name", &self.name).finish_non_exhaustive()
+    }
+}
+
+/// Shorthand used by the category tables: a `PartDef` literal (promotable to `'static`).
+macro_rules! part {
+    ($name:expr, $role:expr, $affords:expr, $colour:expr) => {
+        $crate::part::PartDef { name: $name, role: $role, affords: $affords, colour_rgb: $colour }
+    };
+}
+
+mod functional;
+mod nonfunctional;
+pub mod shapes;
+
+/// Every built-in category, functional first, in a fixed order.
+pub fn builtin_categories() -> Vec<CategorySpec> {
+    let mut v = functional::categories();
+    v.extend(nonfunctional::categories());
+    v
+}
+
+/// Looks a built-in category up by name.
+pub fn find_category(name: &str) -> Option<CategorySpec> {
+    builtin_categories().into_iter().find(|c| c.name == name)
+}

@@ -1,0 +1,1 @@
+//! Writing assets to OBJ / PLY (see `write_asset`).
