@@ -9,16 +9,27 @@
 //!   ([`validate::validate`]), and the repairs (welding, flipping).
 //! - [`parts`]: per-face part labels.
 //! - [`primitives`]: boxes and icospheres for tests and checks.
+//! - [`solid`]: [`try_solid`] → [`Solid`]: inside tests, signed distance (negative inside),
+//!   closest point and outward normal, batched in parallel; [`MeshQuery`] for open meshes.
+//! - [`sample`]: area-weighted surface sampling, farthest point sampling (seeded).
+//! - [`voxel`]: exact voxel-centre occupancy of closed meshes on a global lattice.
+//! - [`hull`]: convex hulls as closed meshes.
 //!
 //! All lengths are metres; areas m², volumes m³. Only the CLI converts to cm / cm³.
 
 pub mod error;
+pub mod hull;
 pub mod io;
 pub mod parts;
 pub mod primitives;
+pub mod sample;
+pub mod solid;
 pub mod validate;
+pub mod voxel;
 
 pub use error::GeomError;
 pub use io::{load_mesh, save_mesh};
 pub use parts::PartLabels;
+pub use solid::{MeshQuery, Solid, SurfacePoint, try_solid};
 pub use validate::{MeshReport, validate};
+pub use voxel::{VoxelGrid, voxelise};
