@@ -1,0 +1,177 @@
+//! The DexGraspBench protocol's settings (its `config/task/eval.yaml` and `MjHO` constants).
+
+use crate::error::DgbError;
+use serde::{Deserialize, Serialize};
+
+/// How the six directions share the approach.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ApproachMode {
+    /// Simulate pregrasp → grasp → squeeze once and branch the six directions from a copy of
+    /// that state. MuJoCo is deterministic and DexGraspBench resets to the same state before
+    /// each direction, so this gives the same numbers with about a quarter fewer steps.
+    Shared,
+    /// Redo the reset and the approach before every direction, literally as DexGraspBench.
+    PerDirection,
+}
+
+/// Settings of the six-direction protocol. Defaults are DexGraspBench's.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ProtocolConfig {
+    /// Simulation timestep, seconds. Default 0.004.
+    pub timestep_s: f64,
+    /// Sliding and torsional friction of every geom. Default `[0.6, 0.02]`.
+    pub friction: [f64; 2],
+    /// Contact dimensionality of every geom. Default 4.
+    pub condim: i32,
+    /// Impedance ratio of elliptic cones. Default 10.
+    pub impratio: f64,
+    /// No-slip solver iterations. Default 2.
+    pub noslip_iterations: i32,
+    /// First three solimp numbers of every hand geom. Default `[0.5, 0.99, 0.0001]`.
+    pub hand_solimp: [f64; 3],
+    /// solref of every hand geom. Default `[0.005, 1]`.
+    pub hand_solref: [f64; 2],
+    /// solimp of the mocap weld. Default `[0.9, 0.95, 0.001, 0.5, 2]`.
+    pub weld_solimp: [f64; 5],
+    /// Nominal object mass, kg (sets the density; the force is `force_per_kg · obj_mass_kg`).
+    /// Default 0.1.
+    pub obj_mass_kg: f64,
+    /// Force magnitude per nominal kg, N/kg. Default 10.
+    pub force_per_kg: f64,
+    /// Deepest allowed pregrasp penetration (hand–object or hand–hand), metres. Default 0.01.
+    pub max_penetration_m: f64,
+    /// Displacement at which a grasp fails, metres. Default 0.05.
+    pub trans_threshold_m: f64,
+    /// Rotation at which a grasp fails, degrees. Default 15.
+    pub angle_threshold_deg: f64,
+    /// Waypoints of each interpolation stage (pregrasp → grasp, grasp → squeeze). Default 10.
+    pub interp_waypoints: usize,
+    /// Steps per waypoint. Default 10.
+    pub steps_per_waypoint: usize,
+    /// Checks under the force. Default 10.
+    pub checks: usize,
+    /// Steps between checks. Default 50 (10 × 50 × 4 ms = 2 s).
+    pub steps_per_check: usize,
+    /// Whether the approach is simulated once or per direction. Default `shared`.
+    pub approach: ApproachMode,
+}
+
+impl Default for ProtocolConfig {
+    fn default() -> Self {
+        ProtocolConfig {
+            timestep_s: 0.004,
+            friction: [0.6, 0.02],
+            condim: 4,
+            impratio: 10.0,
+            noslip_iterations: 2,
+            hand_solimp: [0.5, 0.99, 0.0001],
+            hand_solref: [0.005, 1.0],
+            weld_solimp: [0.9, 0.95, 0.001, 0.5, 2.0],
+            obj_mass_kg: 0.1,
+            force_per_kg: 10.0,
+            max_penetration_m: 0.01,
+            trans_threshold_m: 0.05,
+            angle_threshold_deg: 15.0,
+            interp_waypoints: 10,
+            steps_per_waypoint: 10,
+            checks: 10,
+            steps_per_check: 50,
+            approach: ApproachMode::Shared,
+        }
+    }
+}
+
+impl ProtocolConfig {
+    /// Rejects values the protocol cannot run with.
+    pub fn try_validate(&self) -> Result<(), DgbError> {
+        let bad = |field: &str, value: String, reason: &str| {
+            Err(DgbError::Config {
+                field: field.into(),
+                value,
+                reason: reason.into(),
+            })
+        };
+        let positive = [
+            ("timestep_s", self.timestep_s),
+            ("obj_mass_kg", self.obj_mass_kg),
+            ("trans_threshold_m", self.trans_threshold_m),
+            ("angle_threshold_deg", self.angle_threshold_deg),
+        ];
+        for (f, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return bad(f, v.to_string(), "must be a positive number");
+            }
+        }
+        for (f, v) in [
+            ("force_per_kg", self.force_per_kg),
+            ("max_penetration_m", self.max_penetration_m),
+            ("impratio", self.impratio),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return bad(f, v.to_string(), "must be a non-negative number");
+            }
+        }
+        for (f, v) in [
+            ("interp_waypoints", self.interp_waypoints),
+            ("steps_per_waypoint", self.steps_per_waypoint),
+            ("checks", self.checks),
+            ("steps_per_check", self.steps_per_check),
+        ] {
+            if v == 0 {
+                return bad(f, v.to_string(), "must be at least 1");
+            }
+        }
+        if !(1..=6).contains(&self.condim) || self.condim == 2 || self.condim == 5 {
+            return bad("condim", self.condim.to_string(), "must be 1, 3, 4 or 6");
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_validate_and_unknown_fields_are_rejected() {
+        ProtocolConfig::default().try_validate().unwrap();
+        let e = serde_json::from_str::<ProtocolConfig>("{\"timestep\": 0.002}")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("timestep"), "{e}");
+        let c: ProtocolConfig = serde_json::from_str("{\"checks\": 3}").unwrap();
+        assert_eq!(c.checks, 3);
+        assert_eq!(c.steps_per_check, 50);
+    }
+
+    #[test]
+    fn bad_values_are_named() {
+        let c = ProtocolConfig {
+            steps_per_check: 0,
+            ..Default::default()
+        };
+        assert!(
+            c.try_validate()
+                .unwrap_err()
+                .to_string()
+                .contains("steps_per_check")
+        );
+        let c = ProtocolConfig {
+            timestep_s: -1.0,
+            ..Default::default()
+        };
+        assert!(
+            c.try_validate()
+                .unwrap_err()
+                .to_string()
+                .contains("timestep_s")
+        );
+        let c = ProtocolConfig {
+            condim: 2,
+            ..Default::default()
+        };
+        assert!(c.try_validate().unwrap_err().to_string().contains("condim"));
+    }
+}
