@@ -1,0 +1,5 @@
+//! Inference: the Euler sampler.
+
+pub mod sampler;
+
+pub use sampler::{sample_actions, sample_normalized_actions};
