@@ -14,12 +14,14 @@
 //! - [`sample`]: area-weighted surface sampling, farthest point sampling (seeded).
 //! - [`voxel`]: exact voxel-centre occupancy of closed meshes on a global lattice.
 //! - [`hull`]: convex hulls as closed meshes.
+//! - [`metrics`]: penetration depth, solid intersection volume, contact summary.
 //!
 //! All lengths are metres; areas m², volumes m³. Only the CLI converts to cm / cm³.
 
 pub mod error;
 pub mod hull;
 pub mod io;
+pub mod metrics;
 pub mod parts;
 pub mod primitives;
 pub mod sample;
