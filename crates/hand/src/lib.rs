@@ -60,7 +60,13 @@ impl HandModel {
     ///
     /// Fails with [`HandError::MissingDeps`] ("run `bash scripts/setup`") when not installed.
     pub fn try_shadow_default() -> Result<HandModel, HandError> {
-        let path = shadow_default_mjcf_path();
+        HandModel::try_shadow_from_dir(&odg_core::paths::shadow_hand_mjcf_dir())
+    }
+
+    /// The gymnasium-robotics Shadow Hand from its `hand/` asset folder `dir` (the folder
+    /// holding `reach.xml`), with the options of [`HandModel::try_shadow_default`].
+    pub fn try_shadow_from_dir(dir: &Path) -> Result<HandModel, HandError> {
+        let path = dir.join(SHADOW_ENTRY_FILE);
         if !path.is_file() {
             return Err(HandError::MissingDeps {
                 what: "the Shadow Hand MJCF (gymnasium-robotics)".into(),
