@@ -288,7 +288,7 @@ impl Default for MinilmViewsConfig {
 }
 
 impl Default for OdgModelConfig {
-    /// The small CPU configuration (about 2.4 M trainable parameters): DiT width 128, 6 blocks,
+    /// The small CPU configuration (3.5 M trainable parameters): DiT width 128, 6 blocks,
     /// 4 heads; PointNet++ keeps the paper's radii and the two-stage MSG layout with half the
     /// centres (256 / 64) and a quarter of the neighbours and widths; global token 256.
     fn default() -> Self {
@@ -851,6 +851,18 @@ mod tests {
             "paper config parameters: {count:?}, total {}",
             count.total()
         );
+    }
+
+    #[test]
+    fn default_config_matches_the_pytorch_benchmark_model_in_size() {
+        // `scripts/model_bench_torch.py` re-implements the default architecture in PyTorch;
+        // its `sum(p.numel())` is 3_522_912. The same number here means the same layers.
+        let count = OdgModelConfig::default().param_count();
+        println!(
+            "default config parameters: {count:?}, odg_model {}",
+            count.odg_model()
+        );
+        assert_eq!(count.odg_model(), 3_522_912);
     }
 
     #[test]

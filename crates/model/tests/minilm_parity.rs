@@ -101,3 +101,48 @@ fn missing_weights_say_run_setup() {
         .to_string();
     assert!(err.contains("bash scripts/setup"), "{err}");
 }
+
+#[test]
+fn instructions_condition_the_model_end_to_end() {
+    use odg_model::config::OdgModelConfig;
+    use odg_model::data::ActionNormalizer;
+    use odg_model::inference::sample_actions;
+    use odg_model::model::encoder::text::InstructionEncoder;
+    use odg_model::model::{Observation, OdgModel};
+
+    let device = Device::flex();
+    device.seed(9);
+    let config = OdgModelConfig::tiny_for_tests();
+    let text = InstructionEncoder::load(&minilm_dir(), 16, &device).unwrap();
+    let (states, valid) = text.encode(
+        &["pour tea from the teapot", "hand over the knife"],
+        &device,
+    );
+    assert_eq!(states.dims()[0], 2);
+    assert_eq!(states.dims()[2], 384);
+    let model = OdgModel::try_new(&config, &device).unwrap();
+    let points = Tensor::<3>::random(
+        [1, 64, 6],
+        burn::tensor::Distribution::Uniform(0.0, 0.1),
+        &device,
+    );
+    let views = Tensor::<5>::random(
+        [1, 3, 3, 16, 16],
+        burn::tensor::Distribution::Uniform(0.0, 1.0),
+        &device,
+    );
+    let observe = |i: usize| Observation {
+        points: points.clone(),
+        views: views.clone(),
+        text_hidden: states.clone().narrow(0, i, 1),
+        text_valid: valid.clone().narrow(0, i, 1),
+    };
+    let norm = ActionNormalizer::identity(31);
+    let first = sample_actions(&model, &observe(0), &norm, 4, 0).unwrap();
+    let again = sample_actions(&model, &observe(0), &norm, 4, 0).unwrap();
+    let second = sample_actions(&model, &observe(1), &norm, 4, 0).unwrap();
+    assert!(first[0].iter().all(|v| v.is_finite()));
+    // Same cloud, views and seed: only the instruction differs, and so does the sample.
+    assert_eq!(first, again);
+    assert_ne!(first, second);
+}

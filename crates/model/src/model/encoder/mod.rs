@@ -3,6 +3,7 @@
 //! [`views::ViewTextFusion`]).
 
 pub mod minilm;
+pub mod text;
 pub mod views;
 
 use burn::prelude::*;
