@@ -311,6 +311,15 @@ fn bad_inputs_are_named() {
         .to_string();
     assert!(err.contains("actions") && err.contains("[2, 31]"), "{err}");
     let mut b = batch(&config, 2, 5, &device);
+    b.affordance = Some(Tensor::<2>::ones([2, 64], &device).slice_fill([1..2, 3..4], 1.5));
+    let err = training_loss(&model, &config, &b, &mut ChaCha8Rng::seed_from_u64(0))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("affordance[1][3]") && err.contains("1.5") && err.contains("[0, 1]"),
+        "{err}"
+    );
+    let mut b = batch(&config, 2, 5, &device);
     b.observation.views = Tensor::<5>::zeros([2, 2, 3, 16, 16], &device);
     let err = model.encode(&b.observation).unwrap_err().to_string();
     assert!(err.contains("views"), "{err}");

@@ -3,6 +3,7 @@
 use burn::grad_clipping::GradientClippingConfig;
 use burn::optim::{AdamWConfig, GradientsParams, ModuleOptimizer};
 use burn::prelude::*;
+use burn::tensor::Int;
 use burn::tensor::activation::sigmoid;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
@@ -93,6 +94,9 @@ pub fn training_loss<R: Rng>(
             expected: format!("[{b}, {n}]"),
         });
     }
+    if let Some(m) = &batch.affordance {
+        check_unit_interval(m)?;
+    }
     let encoded = model.encode(&batch.observation)?;
     let flow = flow_sample(batch.actions.clone(), &config.flow, rng);
     let velocity = model.velocity(&encoded, flow.action_t, flow.t);
@@ -116,6 +120,33 @@ pub fn training_loss<R: Rng>(
         action,
         affordance,
     })
+}
+
+/// Rejects affordance labels outside [0, 1] or not finite (one small device read).
+fn check_unit_interval(labels: &Tensor<2>) -> Result<()> {
+    let [b, n] = labels.dims();
+    let flat: Tensor<1> = labels.clone().reshape([b * n]);
+    let bad = flat
+        .clone()
+        .lower_elem(0.0)
+        .bool_or(flat.clone().greater_elem(1.0))
+        .bool_or(flat.clone().is_nan());
+    if bad.clone().any().into_scalar::<bool>() {
+        let index = bad.int().argmax(0).into_scalar::<i64>() as usize;
+        let value = flat
+            .select(
+                0,
+                Tensor::<1, Int>::from_ints([index as i64], &labels.device()),
+            )
+            .into_scalar::<f32>() as f64;
+        return Err(ModelError::BadInputValue {
+            name: format!("affordance[{}][{}]", index / n, index % n),
+            index,
+            value,
+            expected: "a label in [0, 1]".into(),
+        });
+    }
+    Ok(())
 }
 
 /// Affordance map `m̂ = sigmoid(logits)` `[B, N]` for an observation.
