@@ -153,11 +153,47 @@ pub fn extract_surface(
             }
         }
     }
+    polygonise(&values, n, origin, h, &active_blocks)
+}
+
+/// Polygonises a sampled field: `values[(k * ny + j) * nx + i]` is the field at
+/// `origin + h * (i, j, k)`; negative inside. Every boundary point must be non-negative (the
+/// solid must not touch the grid's faces), so the output is closed. Same output guarantees as
+/// [`extract_surface`].
+pub fn extract_surface_from_grid(values: &[Real], n: [usize; 3], origin: Point3, h: Real) -> Result<Mesh, MesherError> {
+    if !(h.is_finite() && h > 0.0) {
+        return Err(MesherError::BadCell(h));
+    }
+    assert_eq!(values.len(), n[0] * n[1] * n[2], "grid values must be nx*ny*nz long");
+    let cells = [n[0] - 1, n[1] - 1, n[2] - 1];
+    let nb: [usize; 3] = std::array::from_fn(|k| cells[k].div_ceil(BLOCK));
+    let mut blocks = Vec::new();
+    for bk in 0..nb[2] {
+        for bj in 0..nb[1] {
+            for bi in 0..nb[0] {
+                let c0 = [bi * BLOCK, bj * BLOCK, bk * BLOCK];
+                let c1: [usize; 3] = std::array::from_fn(|a| (c0[a] + BLOCK).min(cells[a]));
+                blocks.push((c0, c1));
+            }
+        }
+    }
+    let values: Vec<Real> = values.iter().map(|&v| if v == 0.0 { Real::MIN_POSITIVE } else { v }).collect();
+    polygonise(&values, n, origin, h, &blocks)
+}
+
+type Block = ([usize; 3], [usize; 3]);
+
+fn polygonise(values: &[Real], n: [usize; 3], origin: Point3, h: Real, active_blocks: &[Block]) -> Result<Mesh, MesherError> {
+    let total = n[0] * n[1] * n[2];
+    let idx = |i: usize, j: usize, k: usize| (k * n[1] + j) * n[0] + i;
+    let pos = |i: usize, j: usize, k: usize| {
+        Point3::new(origin.x + i as Real * h, origin.y + j as Real * h, origin.z + k as Real * h)
+    };
     let mut vertices: Vec<[Real; 3]> = Vec::new();
     let mut faces: Vec<[u32; 3]> = Vec::new();
     let mut edge_vertex: HashMap<u64, u32, BuildHasherDefault<KeyHasher>> = HashMap::default();
     let mut any_inside = false;
-    for (c0, c1) in &active_blocks {
+    for (c0, c1) in active_blocks {
         for k in c0[2]..c1[2] {
             for j in c0[1]..c1[1] {
                 for i in c0[0]..c1[0] {

@@ -75,6 +75,39 @@ pub fn connected_components(mesh: &Mesh) -> usize {
     (0..n).filter(|&v| used[v] && find(&mut parent, v) == v).count()
 }
 
+/// Face-connected components (faces sharing a vertex are connected), each a sorted list of
+/// face indices, ordered by their first face.
+pub fn face_components(mesh: &Mesh) -> Vec<Vec<usize>> {
+    let n = mesh.vertices.len();
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn find(p: &mut [usize], mut x: usize) -> usize {
+        while p[x] != x {
+            p[x] = p[p[x]];
+            x = p[x];
+        }
+        x
+    }
+    for f in &mesh.faces {
+        for e in 0..3 {
+            let (a, b) = (find(&mut parent, f[e] as usize), find(&mut parent, f[(e + 1) % 3] as usize));
+            if a != b {
+                parent[a] = b;
+            }
+        }
+    }
+    let mut by_root: HashMap<usize, usize> = HashMap::new();
+    let mut out: Vec<Vec<usize>> = Vec::new();
+    for (fi, f) in mesh.faces.iter().enumerate() {
+        let r = find(&mut parent, f[0] as usize);
+        let slot = *by_root.entry(r).or_insert_with(|| {
+            out.push(Vec::new());
+            out.len() - 1
+        });
+        out[slot].push(fi);
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
