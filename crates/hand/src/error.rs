@@ -13,7 +13,7 @@ pub enum HandError {
     #[error("{what} not found at {}: run `bash scripts/setup` first", path.display())]
     MissingDeps { what: String, path: PathBuf },
     /// The MJCF file (or a file it includes) could not be read. Fix: check the path.
-    #[error("cannot read MJCF file {}: {source}", path.display())]
+    #[error("cannot read MJCF file {}", path.display())]
     MjcfRead {
         path: PathBuf,
         #[source]
@@ -44,7 +44,7 @@ pub enum HandError {
     },
     /// A mesh file could not be read (missing file, I/O error). Fix: check `meshdir` and the
     /// mesh's `file` attribute.
-    #[error("cannot read mesh file {}: {source}", path.display())]
+    #[error("cannot read mesh file {}", path.display())]
     MeshRead {
         path: PathBuf,
         #[source]

@@ -12,6 +12,7 @@
 //! - [`HandModel::forward`] → [`HandPose`]; [`HandModel::point_jacobian`].
 //! - [`points`]: surface points, contact candidates, collision spheres.
 
+pub mod bench;
 pub mod error;
 pub mod kinematics;
 pub mod mesh_io;
