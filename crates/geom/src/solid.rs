@@ -180,6 +180,26 @@ impl Solid {
         }
     }
 
+    /// Like [`Solid::query`], but only when the surface is within `max_distance_m` of the point
+    /// (`None` otherwise, found faster: the BVH prunes everything farther). A point inside the
+    /// solid deeper than `max_distance_m` also gives `None`.
+    pub fn query_within(&self, point: &Point3, max_distance_m: f64) -> Option<SurfacePoint> {
+        let (proj, (face, _)) =
+            self.trimesh.project_local_point_and_get_location_with_max_dist(to_parry(point), false, max_distance_m)?;
+        let closest = from_parry(proj.point);
+        let d = (point - closest).norm();
+        if d > max_distance_m {
+            return None;
+        }
+        let inside = proj.is_inside && d > 0.0;
+        let outward_normal = if d > 1e-12 {
+            if inside { (closest - point) / d } else { (point - closest) / d }
+        } else {
+            self.mesh.face_normal(face as usize)
+        };
+        Some(SurfacePoint { closest_point: closest, signed_distance_m: if inside { -d } else { d }, outward_normal, face })
+    }
+
     /// [`Solid::query`] for many points, in parallel; output in input order.
     pub fn query_many(&self, points: &[Point3]) -> Vec<SurfacePoint> {
         points.par_iter().map(|p| self.query(p)).collect()
@@ -327,6 +347,14 @@ mod tests {
         for (p, d) in pts.iter().zip(&d) {
             let exact = p.coords.norm() - r;
             assert!((d - exact).abs() < 8e-5, "{p:?}: {d} vs {exact}");
+        }
+        // The bounded query agrees where the surface is near and says None elsewhere.
+        for p in &pts {
+            let full = s.query(p);
+            match s.query_within(p, 0.01) {
+                Some(q) => assert_eq!(q, full),
+                None => assert!(full.signed_distance_m.abs() > 0.01 - 1e-12, "{full:?}"),
+            }
         }
         // Parallel and sequential agree bit for bit.
         let seq: Vec<f64> = pts.iter().map(|p| s.signed_distance_m(p)).collect();

@@ -16,6 +16,7 @@
 use crate::parts::PartLabels;
 use crate::solid::Solid;
 use odg_core::math::Point3;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// Settings of [`contact_summary`].
@@ -83,11 +84,25 @@ pub fn contact_summary(
 ) -> ContactSummary {
     // counts[part][link]
     let mut counts = vec![vec![0usize; links.len()]; parts.names.len()];
+    let (lo, hi) = object.aabb();
     for (li, l) in links.iter().enumerate() {
-        for q in object.query_many(l.points_in_object) {
-            if q.signed_distance_m <= config.threshold_m {
-                counts[parts.face_part[q.face as usize] as usize][li] += 1;
-            }
+        // The contacting face of each keypoint, or None. A bounded query first (fast: the BVH
+        // prunes what is farther than the threshold); only points left over that lie in the
+        // object's box can still be inside deeper than the threshold and get a full query.
+        let faces: Vec<Option<u32>> = l
+            .points_in_object
+            .par_iter()
+            .map(|p| match object.query_within(p, config.threshold_m.max(0.0)) {
+                Some(q) => (q.signed_distance_m <= config.threshold_m).then_some(q.face),
+                None if (0..3).all(|k| p[k] >= lo[k] && p[k] <= hi[k]) => {
+                    let q = object.query(p);
+                    (q.signed_distance_m <= config.threshold_m).then_some(q.face)
+                }
+                None => None,
+            })
+            .collect();
+        for face in faces.into_iter().flatten() {
+            counts[parts.face_part[face as usize] as usize][li] += 1;
         }
     }
     let mut out = Vec::new();
