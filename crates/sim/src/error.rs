@@ -34,4 +34,7 @@ pub enum SimError {
         value: String,
         expected: &'static str,
     },
+    /// The worker thread pool could not be started. Fix: ask for fewer threads.
+    #[error("could not start {threads} worker threads: {reason}")]
+    ThreadPool { threads: usize, reason: String },
 }

@@ -34,6 +34,28 @@ pub use result::{
 };
 pub use simulator::{SettleOutcome, Simulator};
 
+/// Runs `f` on a rayon pool of `threads` workers (`None`: rayon's global pool, all cores), so
+/// [`Simulator::evaluate_batch`] and [`Simulator::settle_batch`] inside it use that many.
+/// Results do not depend on the number of threads.
+pub fn run_on_threads<R: Send>(
+    threads: Option<usize>,
+    f: impl FnOnce() -> R + Send,
+) -> Result<R, SimError> {
+    match threads {
+        None => Ok(f()),
+        Some(n) => {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(n.max(1))
+                .build()
+                .map_err(|e| SimError::ThreadPool {
+                    threads: n,
+                    reason: e.to_string(),
+                })?;
+            Ok(pool.install(f))
+        }
+    }
+}
+
 #[cfg(test)]
 mod link_smoke {
     /// libmujoco from scripts/setup links and steps a free body under gravity.
