@@ -18,6 +18,7 @@
 //!
 //! All lengths are metres; areas m², volumes m³. Only the CLI converts to cm / cm³.
 
+mod column_index;
 pub mod error;
 pub mod hull;
 pub mod io;

@@ -1,21 +1,29 @@
 //! Solids and point queries on meshes.
 //!
-//! - [`Solid`] (built by [`try_solid`]): a watertight, consistently wound, outward mesh with
-//!   an oriented parry `TriMesh` (BVH + pseudo-normals, Bærentzen & Aanæs 2005). Inside
-//!   tests, **signed distance (negative inside, positive outside, metres)**, closest point
-//!   and outward normal, one point or many in parallel (rayon; results do not depend on the
-//!   thread count).
+//! - [`Solid`] (built by [`try_solid`]): a watertight, consistently wound, outward mesh.
+//!   Inside tests, **signed distance (negative inside, positive outside, metres)**, closest
+//!   point and outward normal, one point or many in parallel (rayon; results do not depend
+//!   on the thread count).
+//!
+//! How: distances and closest points come from parry's `TriMesh` BVH. Inside-ness is the
+//! winding number of the vertical line above the point (the same exact column-crossing rule,
+//! with simulation of simplicity, that [`crate::voxel`] uses, over a 2-D grid of triangle
+//! bins), so depth, contacts and volumes share one definition of "inside". parry's own
+//! oriented test (angle-weighted pseudo-normals) was tried first and measured against it: on
+//! the YCB MasterChefCan scan it called a point 1.6 mm inside the surface "outside" (the
+//! generalised winding number of that point is 1.000), so it is not used for the sign.
 //! - [`MeshQuery`]: unsigned closest point on any triangle mesh (open surfaces too).
 //!
 //! parry uses glamx vectors; conversion happens only inside this module.
 
+use crate::column_index::ColumnIndex;
 use crate::error::GeomError;
 use crate::validate::{MeshReport, validate};
 use odg_core::Mesh;
 use odg_core::math::{Point3, Vec3};
 use parry3d_f64::math::Vector as PVec;
 use parry3d_f64::query::PointQueryWithLocation;
-use parry3d_f64::shape::{TriMesh, TriMeshFlags};
+use parry3d_f64::shape::TriMesh;
 use rayon::prelude::*;
 
 fn to_parry(p: &Point3) -> PVec {
@@ -48,24 +56,16 @@ impl SurfacePoint {
     }
 }
 
-fn build_trimesh(mesh: &Mesh, what: &str, oriented: bool) -> Result<TriMesh, GeomError> {
+fn build_trimesh(mesh: &Mesh, what: &str) -> Result<TriMesh, GeomError> {
     let vertices: Vec<PVec> = mesh
         .vertices
         .iter()
         .map(|v| PVec::new(v[0], v[1], v[2]))
         .collect();
-    let mut tm = TriMesh::new(vertices, mesh.faces.clone()).map_err(|e| GeomError::Topology {
+    TriMesh::new(vertices, mesh.faces.clone()).map_err(|e| GeomError::Topology {
         what: what.into(),
         reason: e.to_string(),
-    })?;
-    if oriented {
-        tm.set_flags(TriMeshFlags::ORIENTED)
-            .map_err(|e| GeomError::Topology {
-                what: what.into(),
-                reason: e.to_string(),
-            })?;
-    }
-    Ok(tm)
+    })
 }
 
 /// A closed, outward-wound triangle mesh with inside tests and signed distances.
@@ -75,6 +75,7 @@ pub struct Solid {
     mesh: Mesh,
     report: MeshReport,
     trimesh: TriMesh,
+    columns: ColumnIndex,
 }
 
 impl std::fmt::Debug for Solid {
@@ -127,12 +128,13 @@ pub fn try_solid(mesh: &Mesh, name: &str) -> Result<Solid, GeomError> {
     }
     let report = validate(mesh);
     report.check_solid(name)?;
-    let trimesh = build_trimesh(mesh, name, true)?;
+    let trimesh = build_trimesh(mesh, name)?;
     Ok(Solid {
         name: name.into(),
         mesh: mesh.clone(),
         report,
         trimesh,
+        columns: ColumnIndex::new(mesh),
     })
 }
 
@@ -160,9 +162,12 @@ impl Solid {
         let (proj, (face, _)) = self
             .trimesh
             .project_local_point_and_get_location(to_parry(point), false);
-        let closest = from_parry(proj.point);
+        self.signed(point, from_parry(proj.point), face)
+    }
+
+    fn signed(&self, point: &Point3, closest: Point3, face: u32) -> SurfacePoint {
         let d = (point - closest).norm();
-        let inside = proj.is_inside && d > 0.0;
+        let inside = d > 0.0 && self.contains(point);
         let outward_normal = if d > 1e-12 {
             if inside {
                 (closest - point) / d
@@ -184,20 +189,18 @@ impl Solid {
     /// (`None` otherwise, found faster: the BVH prunes everything farther). A point inside the
     /// solid deeper than `max_distance_m` also gives `None`.
     pub fn query_within(&self, point: &Point3, max_distance_m: f64) -> Option<SurfacePoint> {
-        let (proj, (face, _)) =
-            self.trimesh.project_local_point_and_get_location_with_max_dist(to_parry(point), false, max_distance_m)?;
+        let (proj, (face, _)) = self
+            .trimesh
+            .project_local_point_and_get_location_with_max_dist(
+                to_parry(point),
+                false,
+                max_distance_m,
+            )?;
         let closest = from_parry(proj.point);
-        let d = (point - closest).norm();
-        if d > max_distance_m {
+        if (point - closest).norm() > max_distance_m {
             return None;
         }
-        let inside = proj.is_inside && d > 0.0;
-        let outward_normal = if d > 1e-12 {
-            if inside { (closest - point) / d } else { (point - closest) / d }
-        } else {
-            self.mesh.face_normal(face as usize)
-        };
-        Some(SurfacePoint { closest_point: closest, signed_distance_m: if inside { -d } else { d }, outward_normal, face })
+        Some(self.signed(point, closest, face))
     }
 
     /// [`Solid::query`] for many points, in parallel; output in input order.
@@ -218,9 +221,20 @@ impl Solid {
             .collect()
     }
 
-    /// Whether `point` is strictly inside (points on the surface count as outside).
+    /// Whether `point` is inside: the winding number of the surface around it is positive
+    /// (exact crossing count along the vertical line above the point; a point exactly on an
+    /// upward-facing part of the surface counts as inside, on a downward-facing part as
+    /// outside).
     pub fn contains(&self, point: &Point3) -> bool {
-        self.signed_distance_m(point) < 0.0
+        self.columns.winding_number(&self.mesh, point) > 0
+    }
+
+    /// Distance from `point` to the surface, metres, ignoring inside/outside.
+    pub fn unsigned_distance_m(&self, point: &Point3) -> f64 {
+        let (proj, _) = self
+            .trimesh
+            .project_local_point_and_get_location(to_parry(point), false);
+        (point - from_parry(proj.point)).norm()
     }
 
     /// Inside flags for many points, in parallel, input order.
@@ -261,7 +275,7 @@ impl MeshQuery {
         )?;
         Ok(MeshQuery {
             mesh: mesh.clone(),
-            trimesh: build_trimesh(mesh, name, false)?,
+            trimesh: build_trimesh(mesh, name)?,
         })
     }
 

@@ -231,6 +231,40 @@ fn edge_function(u: [f64; 2], v: [f64; 2], p: [f64; 2]) -> (f64, i8) {
     (value, sign)
 }
 
+/// Where the vertical line through `p` (xy) crosses triangle `abc`: `(z, delta)` with
+/// `delta = +1` when moving up along +z enters the solid (face normal −z) and `−1` when it
+/// leaves. `None` when the perturbed line misses the triangle, or the triangle is edge-on.
+#[inline]
+pub(crate) fn column_crossing(
+    a: [f64; 3],
+    b: [f64; 3],
+    c: [f64; 3],
+    p: [f64; 2],
+) -> Option<(f64, i8)> {
+    let (a2, b2, c2) = ([a[0], a[1]], [b[0], b[1]], [c[0], c[1]]);
+    let (w0, s0) = edge_function(b2, c2, p);
+    let (w1, s1) = edge_function(c2, a2, p);
+    let (w2, s2) = edge_function(a2, b2, p);
+    if !(s0 == s1 && s1 == s2 && s0 != 0) {
+        return None;
+    }
+    let sum = w0 + w1 + w2;
+    let z = if sum != 0.0 {
+        (w0 * a[2] + w1 * b[2] + w2 * c[2]) / sum
+    } else {
+        (a[2] + b[2] + c[2]) / 3.0
+    };
+    // Counter-clockwise from above (s > 0) = normal +z = the line leaves the solid.
+    Some((z, if s0 > 0 { -1 } else { 1 }))
+}
+
+/// Twice the signed xy-area of a triangle (0 for edge-on triangles, which no perturbed
+/// vertical line crosses).
+#[inline]
+pub(crate) fn projected_area2(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
+    (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+}
+
 fn rasterise_triangle(
     a: [f64; 3],
     b: [f64; 3],
@@ -239,10 +273,8 @@ fn rasterise_triangle(
     win: &ColumnWindow,
     out: &mut [Vec<(f64, i8)>],
 ) {
-    let (a2, b2, c2) = ([a[0], a[1]], [b[0], b[1]], [c[0], c[1]]);
-    let area2 = (b2[0] - a2[0]) * (c2[1] - a2[1]) - (b2[1] - a2[1]) * (c2[0] - a2[0]);
-    if area2 == 0.0 {
-        return; // vertical (edge-on) triangles are never crossed by a perturbed column
+    if projected_area2(a, b, c) == 0.0 {
+        return;
     }
     let lo = Point3::new(a[0].min(b[0]).min(c[0]), a[1].min(b[1]).min(c[1]), 0.0);
     let hi = Point3::new(a[0].max(b[0]).max(c[0]), a[1].max(b[1]).max(c[1]), 0.0);
@@ -251,23 +283,9 @@ fn rasterise_triangle(
     for i in tw.i0..tw.i1 {
         let x = (i as f64 + 0.5) * h;
         for j in tw.j0..tw.j1 {
-            let p = [x, (j as f64 + 0.5) * h];
-            let (w0, s0) = edge_function(b2, c2, p);
-            let (w1, s1) = edge_function(c2, a2, p);
-            let (w2, s2) = edge_function(a2, b2, p);
-            if !(s0 == s1 && s1 == s2 && s0 != 0) {
-                continue;
+            if let Some(crossing) = column_crossing(a, b, c, [x, (j as f64 + 0.5) * h]) {
+                out[(i - win.i0) as usize * ny + (j - win.j0) as usize].push(crossing);
             }
-            let sum = w0 + w1 + w2;
-            let z = if sum != 0.0 {
-                (w0 * a[2] + w1 * b[2] + w2 * c[2]) / sum
-            } else {
-                (a[2] + b[2] + c[2]) / 3.0
-            };
-            // Counter-clockwise from above (s > 0) = normal +z = the column leaves the solid.
-            let delta = if s0 > 0 { -1 } else { 1 };
-            let col = (i - win.i0) as usize * ny + (j - win.j0) as usize;
-            out[col].push((z, delta));
         }
     }
 }

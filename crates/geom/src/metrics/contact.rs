@@ -92,14 +92,16 @@ pub fn contact_summary(
         let faces: Vec<Option<u32>> = l
             .points_in_object
             .par_iter()
-            .map(|p| match object.query_within(p, config.threshold_m.max(0.0)) {
-                Some(q) => (q.signed_distance_m <= config.threshold_m).then_some(q.face),
-                None if (0..3).all(|k| p[k] >= lo[k] && p[k] <= hi[k]) => {
-                    let q = object.query(p);
-                    (q.signed_distance_m <= config.threshold_m).then_some(q.face)
-                }
-                None => None,
-            })
+            .map(
+                |p| match object.query_within(p, config.threshold_m.max(0.0)) {
+                    Some(q) => (q.signed_distance_m <= config.threshold_m).then_some(q.face),
+                    None if (0..3).all(|k| p[k] >= lo[k] && p[k] <= hi[k]) => {
+                        let q = object.query(p);
+                        (q.signed_distance_m <= config.threshold_m).then_some(q.face)
+                    }
+                    None => None,
+                },
+            )
             .collect();
         for face in faces.into_iter().flatten() {
             counts[parts.face_part[face as usize] as usize][li] += 1;

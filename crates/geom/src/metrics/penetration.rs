@@ -32,9 +32,9 @@ pub fn penetration_depth(object: &Solid, hand_points_in_object: &[Point3]) -> Pe
         .enumerate()
         .filter(|(_, p)| (0..3).all(|k| p[k] >= lo[k] && p[k] <= hi[k]))
         .map(|(i, p)| {
-            let d = object.signed_distance_m(p);
-            if d < 0.0 {
-                (-d, Some(i), 1usize)
+            // Inside test first (cheap); the distance only for points inside.
+            if object.contains(p) {
+                (object.unsigned_distance_m(p), Some(i), 1usize)
             } else {
                 (0.0, None, 0)
             }
