@@ -1,0 +1,131 @@
+//! A scripted local chat-completions server for tests (std `TcpListener` on
+//! `127.0.0.1:0`, one thread per connection). Each request takes the next [`Reply`] from
+//! the script (the last one repeats); the request bodies are kept for inspection.
+
+use std::collections::VecDeque;
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::{TcpListener, TcpStream};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+/// What the server does with one request.
+#[derive(Clone, Debug)]
+pub enum Reply {
+    /// HTTP 200 with a chat-completions body whose message content is this text.
+    Content(String),
+    /// HTTP 200 with this raw body.
+    RawBody(String),
+    /// This HTTP status with a short body.
+    Status(u16),
+    /// Read the request, then wait this long before closing without answering.
+    Hang(Duration),
+}
+
+/// The running server.
+#[derive(Debug)]
+pub struct ScriptedServer {
+    /// `http://127.0.0.1:<port>/v1`.
+    pub base_url: String,
+    script: Arc<Mutex<VecDeque<Reply>>>,
+    bodies: Arc<Mutex<Vec<String>>>,
+    in_flight: Arc<AtomicUsize>,
+    peak_in_flight: Arc<AtomicUsize>,
+}
+
+impl ScriptedServer {
+    /// Starts a server answering by `script`.
+    pub fn start(script: Vec<Reply>) -> std::io::Result<ScriptedServer> {
+        let listener = TcpListener::bind("127.0.0.1:0")?;
+        let base_url = format!("http://{}/v1", listener.local_addr()?);
+        let script = Arc::new(Mutex::new(VecDeque::from(script)));
+        let bodies = Arc::new(Mutex::new(Vec::new()));
+        let in_flight = Arc::new(AtomicUsize::new(0));
+        let peak_in_flight = Arc::new(AtomicUsize::new(0));
+        let (s, b, f, p) = (script.clone(), bodies.clone(), in_flight.clone(), peak_in_flight.clone());
+        std::thread::spawn(move || {
+            for stream in listener.incoming().flatten() {
+                let (s, b, f, p) = (s.clone(), b.clone(), f.clone(), p.clone());
+                std::thread::spawn(move || {
+                    let now = f.fetch_add(1, Ordering::SeqCst) + 1;
+                    p.fetch_max(now, Ordering::SeqCst);
+                    let _ = serve(stream, &s, &b);
+                    f.fetch_sub(1, Ordering::SeqCst);
+                });
+            }
+        });
+        Ok(ScriptedServer { base_url, script, bodies, in_flight, peak_in_flight })
+    }
+
+    /// Appends replies to the script.
+    pub fn push(&self, replies: impl IntoIterator<Item = Reply>) {
+        self.script.lock().expect("script lock").extend(replies);
+    }
+
+    /// Request bodies received so far.
+    pub fn bodies(&self) -> Vec<String> {
+        self.bodies.lock().expect("bodies lock").clone()
+    }
+
+    /// Requests received so far.
+    pub fn requests(&self) -> usize {
+        self.bodies.lock().expect("bodies lock").len()
+    }
+
+    /// Most requests that were open at once.
+    pub fn peak_in_flight(&self) -> usize {
+        self.peak_in_flight.load(Ordering::SeqCst)
+    }
+
+    /// Requests open now.
+    pub fn in_flight(&self) -> usize {
+        self.in_flight.load(Ordering::SeqCst)
+    }
+}
+
+fn serve(stream: TcpStream, script: &Mutex<VecDeque<Reply>>, bodies: &Mutex<Vec<String>>) -> std::io::Result<()> {
+    let mut reader = BufReader::new(stream.try_clone()?);
+    let mut content_length = 0usize;
+    loop {
+        let mut line = String::new();
+        if reader.read_line(&mut line)? == 0 {
+            return Ok(());
+        }
+        let l = line.trim_end();
+        if l.is_empty() {
+            break;
+        }
+        if let Some((k, v)) = l.split_once(':')
+            && k.eq_ignore_ascii_case("content-length")
+        {
+            content_length = v.trim().parse().unwrap_or(0);
+        }
+    }
+    let mut body = vec![0u8; content_length];
+    reader.read_exact(&mut body)?;
+    let reply = {
+        let mut s = script.lock().expect("script lock");
+        if s.len() > 1 { s.pop_front() } else { s.front().cloned() }
+    };
+    bodies.lock().expect("bodies lock").push(String::from_utf8_lossy(&body).into_owned());
+    let mut stream = stream;
+    let respond = |stream: &mut TcpStream, code: u16, body: &str| {
+        let head = format!("HTTP/1.1 {code} X\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n", body.len());
+        stream.write_all(head.as_bytes())?;
+        stream.write_all(body.as_bytes())?;
+        stream.flush()
+    };
+    match reply {
+        Some(Reply::Content(c)) => {
+            let body = serde_json::json!({"choices": [{"index": 0, "message": {"role": "assistant", "content": c}}]}).to_string();
+            respond(&mut stream, 200, &body)
+        }
+        Some(Reply::RawBody(b)) => respond(&mut stream, 200, &b),
+        Some(Reply::Status(code)) => respond(&mut stream, code, "{\"error\": \"scripted failure\"}"),
+        Some(Reply::Hang(d)) => {
+            std::thread::sleep(d);
+            Ok(())
+        }
+        None => respond(&mut stream, 500, "{\"error\": \"empty script\"}"),
+    }
+}
