@@ -8,7 +8,7 @@
 //! Vertices on grid edges are shared through an edge-keyed map, and each triangle is wound so
 //! that its normal points from the inside corners to the outside corners (outward).
 //!
-//! The grid is padded so its boundary lies outside the solid. Blocks of 8³ cells whose centre
+//! The grid is padded so its boundary lies outside the solid. Blocks of 4³ cells whose centre
 //! distance exceeds the block's half-diagonal cannot contain surface (the field is
 //! 1-Lipschitz) and are skipped without evaluating their points: the cost follows the surface
 //! area, not the volume.
@@ -47,7 +47,7 @@ pub enum MesherError {
 
 /// Largest grid the mesher accepts (points).
 pub const MAX_GRID_POINTS: usize = 64_000_000;
-const BLOCK: usize = 8;
+const BLOCK: usize = 4;
 
 #[derive(Default)]
 struct KeyHasher(u64);

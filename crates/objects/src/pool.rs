@@ -464,45 +464,18 @@ fn category_info(spec: &CategorySpec, config: &PoolConfig) -> CategoryInfo {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::validate::{check_closed_manifold, connected_components};
 
     #[test]
-    fn size_stats() {
-        let pool = ObjectPool::builtin();
-        for c in pool.categories() {
-            let spec = find_spec(&c.name);
-            let d: Vec<f64> = c.instances.iter().map(|i| i.max_diagonal_m).collect();
-            let lo = d.iter().cloned().fold(9.0, f64::min);
-            let hi = d.iter().cloned().fold(0.0, f64::max);
-            eprintln!("{:18} designed {} got {} std {:.4} diag {:.3}..{:.3} {}", c.name, spec.designed_size_classes, c.size_class_count, c.diagonal_std_m, lo, hi, if spec.designed_size_classes != c.size_class_count { "MISMATCH" } else { "" });
-        }
-    }
-
-    fn find_spec(name: &str) -> CategorySpec {
-        crate::category::find_category(name).unwrap()
+    fn ids_parse_and_format() {
+        assert_eq!(format_id("mug", 3), "mug/003");
+        assert_eq!(parse_id("mug/003").unwrap(), ("mug", 3));
+        assert!(parse_id("mug/").is_err() && parse_id("/3").is_err() && parse_id("mug/-1").is_err());
     }
 
     #[test]
-    fn stats_of_first_instances() {
-        let pool = ObjectPool::builtin();
-        for c in pool.categories() {
-            let id = &c.instances[0].id;
-            let t = std::time::Instant::now();
-            let a = pool.asset(id).unwrap();
-            let dt = t.elapsed();
-            let comps = connected_components(&a.mesh);
-            let fpp = a.faces_per_part();
-            eprintln!(
-                "{id:24} {:>7} faces {:>6.0} ms comps {comps} vol {:>8.1} cm3 diag {:.3} std {:.4} k {} parts {:?}",
-                a.mesh.faces.len(),
-                dt.as_secs_f64() * 1e3,
-                a.mesh.signed_volume() * 1e6,
-                a.max_diagonal_m,
-                c.diagonal_std_m,
-                c.size_class_count,
-                fpp
-            );
-            check_closed_manifold(&a.mesh).unwrap();
-        }
+    fn diagonal_of_a_capsule_is_its_length_plus_diameter() {
+        let s = Sdf::prim(crate::sdf::Primitive::Capsule { a: Point3::new(-0.1, 0.0, 0.0), b: Point3::new(0.1, 0.05, 0.0), radius_m: 0.01 });
+        let exact = (0.2f64 * 0.2 + 0.05 * 0.05).sqrt() + 0.02;
+        assert!((max_diagonal_of_sdf(&s) - exact).abs() < 1e-6, "{} vs {exact}", max_diagonal_of_sdf(&s));
     }
 }

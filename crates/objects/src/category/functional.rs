@@ -283,7 +283,7 @@ fn teapot(c: &mut ShapeCtx<'_>) -> Sdf {
     );
     let sl = c.vary(0.05, 0.07);
     let spout_pts = [p(rb * 0.75, 0.0, hb * 0.3), p(rb + sl * 0.45, 0.0, hb * 0.55), p(rb + sl, 0.0, hb * 0.88)];
-    let spout = capsule_chain(&spout_pts, &[0.014, 0.010, 0.007], 0.006);
+    let spout = capsule_chain(&spout_pts, &[0.014, 0.010, 0.007], 0.002);
     let ring_r = hb * 0.30;
     let handle = clip(torus(p(-rb * 0.85, 0.0, hb * 0.55), Vec3::y(), ring_r, 0.0075), Vec3::x(), -rb * 0.7);
     Sdf::smooth_union(vec![body.part(0), handle.part(1), spout.part(2), lid.part(3)], 0.006)
@@ -363,7 +363,7 @@ fn kettle(c: &mut ShapeCtx<'_>) -> Sdf {
         0.004,
     );
     let spout_pts = [p(rb * 0.85, 0.0, hb * 0.6), p(rb + 0.025, 0.0, hb * 0.82), p(rb + 0.04, 0.0, hb * 0.9)];
-    let spout = capsule_chain(&spout_pts, &[0.016, 0.011, 0.008], 0.006);
+    let spout = capsule_chain(&spout_pts, &[0.016, 0.011, 0.008], 0.002);
     let handle = clip(torus(p(-rb * 0.9, 0.0, hb * 0.55), Vec3::y(), hb * 0.33, 0.0095), Vec3::x(), -rb * 0.78);
     Sdf::smooth_union(vec![body.part(0), handle.part(1), spout.part(2), lid.part(3)], 0.008)
 }

@@ -136,7 +136,7 @@ fn banana(c: &mut ShapeCtx<'_>) -> Sdf {
         .map(|i| i as Real / n as Real)
         .map(|t| rmax * (0.45 + 0.55 * (PI * t).sin().powf(0.6)))
         .collect();
-    let body = capsule_chain(&pts, &radii, 0.01);
+    let body = capsule_chain(&pts, &radii, 0.002);
     let end = pts[n];
     let dir = (pts[n] - pts[n - 1]).normalize();
     let stem = capsule(end, end + dir * 0.022, 0.0055);
@@ -295,7 +295,7 @@ fn chili(c: &mut ShapeCtx<'_>) -> Sdf {
         .map(|t| p(-l * 0.5 + l * t, 0.0, bend * l * t * t * 0.5))
         .collect();
     let radii: Vec<Real> = (0..=n).map(|i| i as Real / n as Real).map(|t| r * (1.0 - t).powf(0.7).max(0.18)).collect();
-    let body = capsule_chain(&pts, &radii, 0.006);
+    let body = capsule_chain(&pts, &radii, 0.002);
     let stem = Sdf::smooth_union(
         vec![
             sphere(p(-l * 0.5 - 0.002, 0.0, 0.0), r * 0.85),
