@@ -57,6 +57,16 @@ impl HandModel {
         Ok(qpos)
     }
 
+    /// Splits a 31-D action into MuJoCo terms: the root pose `object_from_hand_root` (placed
+    /// by the caller, e.g. on a mocap body) and `qpos` (`qpos0` with the 22 joints written).
+    pub fn action_to_mujoco(
+        &self,
+        action: &odg_core::GraspAction,
+    ) -> Result<(odg_core::math::Iso3, Vec<f64>), HandError> {
+        let root = action.try_root_pose()?;
+        Ok((root, self.qpos_from_joints(&action.joints_rad)?))
+    }
+
     /// Reads the hand's joints `q` out of a MuJoCo `qpos` vector.
     pub fn joints_from_qpos(&self, qpos: &[f64]) -> Result<Vec<f64>, HandError> {
         if qpos.len() != self.mujoco_nq {
@@ -71,5 +81,44 @@ impl HandModel {
             .iter()
             .map(|j| qpos[j.mujoco_qpos_adr])
             .collect())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shadow_qpos_map_skips_the_wrist_and_round_trips() {
+        let hand = HandModel::try_shadow_default().expect("run bash scripts/setup");
+        assert_eq!(hand.mujoco_nq(), 24);
+        assert_eq!(
+            hand.qpos_indices(),
+            (2..24).collect::<Vec<_>>(),
+            "qpos[0..2] are WRJ1, WRJ0"
+        );
+        let q: Vec<f64> = (0..22).map(|i| 0.01 * i as f64).collect();
+        let qpos = hand.qpos_from_joints(&q).unwrap();
+        assert_eq!(&qpos[..2], &[0.0, 0.0]);
+        assert_eq!(hand.joints_from_qpos(&qpos).unwrap(), q);
+        assert!(matches!(
+            hand.write_qpos(&q, &mut [0.0; 5]),
+            Err(HandError::InvalidInput(_))
+        ));
+        assert!(matches!(
+            hand.joints_from_qpos(&[0.0; 3]),
+            Err(HandError::InvalidInput(_))
+        ));
+        assert!(matches!(
+            hand.qpos_from_joints(&q[..5]),
+            Err(HandError::JointCountMismatch { .. })
+        ));
+        let action = odg_core::GraspAction::from_pose(
+            &odg_core::math::Iso3::translation(0.1, 0.0, 0.0),
+            q.clone().try_into().unwrap(),
+        );
+        let (root, qpos2) = hand.action_to_mujoco(&action).unwrap();
+        assert!((root.translation.vector.x - 0.1).abs() < 1e-15);
+        assert_eq!(qpos2, qpos);
     }
 }

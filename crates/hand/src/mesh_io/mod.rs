@@ -6,6 +6,9 @@
 mod obj;
 mod stl;
 
+/// Vertices and triangles as a parser returns them, before validation.
+pub(crate) type RawMesh = (Vec<[f64; 3]>, Vec<[u32; 3]>);
+
 use crate::error::HandError;
 use odg_core::Mesh;
 use std::path::Path;

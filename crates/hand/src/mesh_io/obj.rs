@@ -1,7 +1,7 @@
 //! Wavefront OBJ: `v` and `f` records (polygons fan-triangulated, `v/vt/vn` and negative
 //! indices accepted); everything else is ignored.
 
-pub(super) fn parse(bytes: &[u8]) -> Result<(Vec<[f64; 3]>, Vec<[u32; 3]>), String> {
+pub(super) fn parse(bytes: &[u8]) -> Result<super::RawMesh, String> {
     let text = std::str::from_utf8(bytes).map_err(|_| "OBJ file is not valid UTF-8".to_string())?;
     let mut vertices: Vec<[f64; 3]> = Vec::new();
     let mut faces = Vec::new();

@@ -2,7 +2,7 @@
 
 use std::collections::HashMap;
 
-pub(super) fn parse(bytes: &[u8]) -> Result<(Vec<[f64; 3]>, Vec<[u32; 3]>), String> {
+pub(super) fn parse(bytes: &[u8]) -> Result<super::RawMesh, String> {
     // An ASCII STL starts with "solid" and has "facet"; a binary one may also start with
     // "solid", so the size rule of the binary layout decides first.
     if bytes.len() >= 84 {
@@ -67,7 +67,7 @@ fn parse_binary(bytes: &[u8], n: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
     (w.vertices, faces)
 }
 
-fn parse_ascii(text: &str) -> Result<(Vec<[f64; 3]>, Vec<[u32; 3]>), String> {
+fn parse_ascii(text: &str) -> Result<super::RawMesh, String> {
     let mut w = Welder::default();
     let mut faces = Vec::new();
     let mut corners: Vec<u32> = Vec::new();

@@ -57,10 +57,10 @@ impl Compiler {
             }
             self.euler_seq = [b[0], b[1], b[2]];
         }
-        if let Some(d) = el.attr("assetdir") {
-            if self.mesh_dir.is_none() {
-                self.mesh_dir = Some(d.to_string());
-            }
+        if let Some(d) = el.attr("assetdir")
+            && self.mesh_dir.is_none()
+        {
+            self.mesh_dir = Some(d.to_string());
         }
         if let Some(d) = el.attr("meshdir") {
             self.mesh_dir = Some(d.to_string());

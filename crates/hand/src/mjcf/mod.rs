@@ -78,6 +78,9 @@ pub(crate) struct BodyDef {
     pub geoms: Vec<GeomElem>,
 }
 
+/// Inline `vertex` and `face` numbers of a `<mesh>`.
+pub(crate) type InlineMesh = (Vec<f64>, Vec<f64>);
+
 /// A `<mesh>` asset.
 #[derive(Clone, Debug)]
 pub(crate) struct MeshAsset {
@@ -423,14 +426,15 @@ impl WorldModel {
                 ));
             }
         };
-        if let Some((lo, hi)) = range {
-            if limited && lo > hi {
-                return Err(invalid(
-                    el,
-                    "range",
-                    format!("lower limit {lo} is above upper limit {hi}"),
-                ));
-            }
+        if let Some((lo, hi)) = range
+            && limited
+            && lo > hi
+        {
+            return Err(invalid(
+                el,
+                "range",
+                format!("lower limit {lo} is above upper limit {hi}"),
+            ));
         }
         let reference = to_si(a.f64("ref")?.unwrap_or(0.0));
         Ok(JointDef {
@@ -458,7 +462,7 @@ impl WorldModel {
     }
 
     /// Inline `vertex` numbers of a mesh asset, if any.
-    pub fn inline_mesh(asset: &MeshAsset) -> Result<Option<(Vec<f64>, Vec<f64>)>, HandError> {
+    pub fn inline_mesh(asset: &MeshAsset) -> Result<Option<InlineMesh>, HandError> {
         let el = &asset.element;
         match (el.attr("vertex"), el.attr("face")) {
             (Some(v), Some(f)) => Ok(Some((
