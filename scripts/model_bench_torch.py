@@ -315,7 +315,7 @@ def bench_torch(batch, steps, warmup):
     return {"impl": "pytorch", "version": torch.__version__, "threads": torch.get_num_threads(),
             "params": n_params, "batch": batch, "steps": steps,
             "median_ms": 1000 * times[len(times) // 2], "mean_ms": 1000 * sum(times) / len(times),
-            "last_loss": float(loss)}
+            "last_loss": loss.item()}
 
 
 def main():

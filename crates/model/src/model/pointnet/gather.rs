@@ -35,7 +35,7 @@ pub fn gather_neighbours(values: Tensor<3>, indices: &[usize], m: usize, k: usiz
 
 /// Host copy of the xyz of a `[B, N, >=3]` tensor, one `Vec` per example.
 pub fn host_xyz(points: &Tensor<3>) -> Vec<Vec<[f32; 3]>> {
-    let [b, n, c] = points.dims();
+    let [b, n, _] = points.dims();
     let data: Vec<f32> = points
         .clone()
         .narrow(2, 0, 3)
@@ -43,7 +43,6 @@ pub fn host_xyz(points: &Tensor<3>) -> Vec<Vec<[f32; 3]>> {
         .convert::<f32>()
         .try_to_vec()
         .expect("host_xyz: float tensor converts to f32");
-    let _ = c;
     (0..b)
         .map(|bi| {
             (0..n)
