@@ -469,7 +469,7 @@ impl OdgModelConfig {
             ));
         }
         let d = &self.dit;
-        if d.hidden_size == 0 || d.num_heads == 0 || d.hidden_size % d.num_heads != 0 {
+        if d.hidden_size == 0 || d.num_heads == 0 || !d.hidden_size.is_multiple_of(d.num_heads) {
             return Err(bad(
                 "dit.num_heads",
                 d.num_heads,
@@ -482,7 +482,7 @@ impl OdgModelConfig {
         if !(0.0..1.0).contains(&d.dropout) {
             return Err(bad("dit.dropout", d.dropout, "a probability in [0, 1)"));
         }
-        if d.time_embedding_dim < 2 || d.time_embedding_dim % 2 != 0 {
+        if d.time_embedding_dim < 2 || !d.time_embedding_dim.is_multiple_of(2) {
             return Err(bad(
                 "dit.time_embedding_dim",
                 d.time_embedding_dim,
@@ -497,14 +497,14 @@ impl OdgModelConfig {
             ));
         }
         if let EncoderConfig::MinilmViews(e) = &self.encoder {
-            if e.patch_size == 0 || e.image_size % e.patch_size != 0 {
+            if e.patch_size == 0 || !e.image_size.is_multiple_of(e.patch_size) {
                 return Err(bad(
                     "encoder.patch_size",
                     e.patch_size,
                     "a positive divisor of encoder.image_size",
                 ));
             }
-            if e.fusion_heads == 0 || e.fusion_width % e.fusion_heads != 0 {
+            if e.fusion_heads == 0 || !e.fusion_width.is_multiple_of(e.fusion_heads) {
                 return Err(bad(
                     "encoder.fusion_heads",
                     e.fusion_heads,
@@ -523,7 +523,7 @@ impl OdgModelConfig {
             }
         }
         let a = &self.affordance;
-        if a.num_heads == 0 || a.fusion_dim % a.num_heads != 0 {
+        if a.num_heads == 0 || !a.fusion_dim.is_multiple_of(a.num_heads) {
             return Err(bad(
                 "affordance.num_heads",
                 a.num_heads,
@@ -553,7 +553,7 @@ impl OdgModelConfig {
                 || s.mlp_widths.iter().any(|w| w.is_empty() || w.contains(&0))
             {
                 return Err(bad(
-                    &format!("{name}"),
+                    name,
                     s,
                     "positive neighbour counts and non-empty positive widths",
                 ));

@@ -25,7 +25,7 @@ impl MultiHeadAttentionConfig {
     /// Builds the projections (burn's default Linear initialisation).
     pub fn init(&self, device: &Device) -> MultiHeadAttention {
         assert!(
-            self.num_heads > 0 && self.d_model % self.num_heads == 0,
+            self.num_heads > 0 && self.d_model.is_multiple_of(self.num_heads),
             "attention: num_heads {} must divide d_model {} (validate the config first)",
             self.num_heads,
             self.d_model
