@@ -411,6 +411,20 @@ fn bench(args: BenchArgs) -> Result<()> {
         sum_volume += siv.volume_m3;
         depth_points = g.surface_points.len();
     }
+    // Raw query throughput on the same points: inside tests and closest-point queries.
+    let all_points: Vec<Point3> = actions
+        .iter()
+        .take(10)
+        .map(|a| hand.geometry(a).map(|g| g.surface_points))
+        .collect::<Result<Vec<_>>>()?
+        .concat();
+    let t = Instant::now();
+    let inside = object.solid.contains_many(&all_points);
+    let inside_per_s = all_points.len() as f64 / t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let queries = object.solid.query_many(&all_points);
+    let closest_per_s = all_points.len() as f64 / t.elapsed().as_secs_f64();
+    let _ = (inside.len(), queries.len());
     let n = args.grasps as f64;
     let threads = std::thread::available_parallelism().map_or(1, |p| p.get());
     let out = serde_json::json!({
@@ -427,6 +441,8 @@ fn bench(args: BenchArgs) -> Result<()> {
         "mean_depth_cm": sum_depth / n * 100.0,
         "mean_volume_cm3": sum_volume / n * 1e6,
         "voxel_size_mm": config.voxel_size_m * 1e3,
+        "inside_tests_per_s": inside_per_s,
+        "closest_point_queries_per_s": closest_per_s,
     });
     if args.json {
         println!("{}", serde_json::to_string_pretty(&out)?);
@@ -462,6 +478,12 @@ fn bench(args: BenchArgs) -> Result<()> {
             "  mean depth {:.3} cm, mean volume {:.3} cm³",
             sum_depth / n * 100.0,
             sum_volume / n * 1e6
+        );
+        println!(
+            "  raw queries on {} hand points: {:.0} inside tests/s, {:.0} closest points/s",
+            all_points.len(),
+            inside_per_s,
+            closest_per_s
         );
     }
     Ok(())
