@@ -85,7 +85,10 @@ pub const POINT_CLOUD_SIZE: usize = 2048;
 impl ObjectAsset {
     /// Colour of every face (its part's colour).
     pub fn face_colours(&self) -> Vec<[u8; 3]> {
-        self.face_parts.iter().map(|&p| self.parts[p as usize].colour_rgb).collect()
+        self.face_parts
+            .iter()
+            .map(|&p| self.parts[p as usize].colour_rgb)
+            .collect()
     }
 
     /// Colour of every vertex: the colour of the part of the first face using it.
@@ -125,7 +128,12 @@ impl ObjectAsset {
     pub fn point_cloud(&self, n: usize, seed: u64) -> PointCloud {
         let candidates = sample_surface(&self.mesh, n * 8, seed);
         let chosen = farthest_point_indices(&candidates.iter().map(|c| c.0).collect::<Vec<_>>(), n);
-        let mut pc = PointCloud { points: vec![], normals: vec![], part_ids: vec![], colours_rgb: vec![] };
+        let mut pc = PointCloud {
+            points: vec![],
+            normals: vec![],
+            part_ids: vec![],
+            colours_rgb: vec![],
+        };
         for i in chosen {
             let (pt, face) = candidates[i];
             let part = self.face_parts[face];
@@ -159,7 +167,9 @@ pub fn sample_surface(mesh: &Mesh, count: usize, seed: u64) -> Vec<(Point3, usiz
     }
     for _ in 0..count {
         let x: Real = rng.random::<Real>() * total;
-        let f = cumulative.partition_point(|&c| c < x).min(mesh.faces.len() - 1);
+        let f = cumulative
+            .partition_point(|&c| c < x)
+            .min(mesh.faces.len() - 1);
         let (mut u, mut v): (Real, Real) = (rng.random(), rng.random());
         if u + v > 1.0 {
             u = 1.0 - u;
@@ -253,16 +263,26 @@ mod tests {
 
     #[test]
     fn fps_spreads_points_and_starts_at_zero() {
-        let pts: Vec<Point3> = (0..100).map(|i| Point3::new(i as Real * 0.01, 0.0, 0.0)).collect();
+        let pts: Vec<Point3> = (0..100)
+            .map(|i| Point3::new(i as Real * 0.01, 0.0, 0.0))
+            .collect();
         let idx = farthest_point_indices(&pts, 3);
-        assert_eq!(idx, vec![0, 99, 49], "49 and 50 tie at 0.49 from the chosen; the lower index wins");
+        assert_eq!(
+            idx,
+            vec![0, 99, 49],
+            "49 and 50 tie at 0.49 from the chosen; the lower index wins"
+        );
     }
 
     #[test]
     fn diagonal_of_cube_corners_is_root_three() {
         let mut pts = vec![];
         for i in 0..8 {
-            pts.push(Point3::new((i & 1) as Real, ((i >> 1) & 1) as Real, ((i >> 2) & 1) as Real));
+            pts.push(Point3::new(
+                (i & 1) as Real,
+                ((i >> 1) & 1) as Real,
+                ((i >> 2) & 1) as Real,
+            ));
         }
         pts.push(Point3::new(0.5, 0.5, 0.5));
         assert!((max_diagonal_of_points(&pts) - 3f64.sqrt()).abs() < 1e-12);

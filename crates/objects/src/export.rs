@@ -40,8 +40,15 @@ pub fn sidecar_path(mesh_path: &Path) -> PathBuf {
 /// Writes `asset` to `path` (`.obj` or `.ply`, by extension) and its sidecar. Returns the
 /// sidecar's path.
 pub fn write_asset(asset: &ObjectAsset, path: &Path) -> Result<PathBuf, ObjectsError> {
-    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
-    let wrap = |e: odg_geom::GeomError| ObjectsError::MeshLoad { path: path.to_path_buf(), reason: format!("writing failed: {e}") };
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    let wrap = |e: odg_geom::GeomError| ObjectsError::MeshLoad {
+        path: path.to_path_buf(),
+        reason: format!("writing failed: {e}"),
+    };
     match ext.as_str() {
         "obj" => {
             let labels = odg_geom::PartLabels::try_new(
@@ -52,7 +59,12 @@ pub fn write_asset(asset: &ObjectAsset, path: &Path) -> Result<PathBuf, ObjectsE
             .map_err(wrap)?;
             odg_geom::io::write_obj(path, &asset.mesh, Some(&labels)).map_err(wrap)?;
         }
-        "ply" => odg_geom::io::write_ply(path, &asset.mesh, odg_geom::io::PlyEncoding::BinaryLittleEndian).map_err(wrap)?,
+        "ply" => odg_geom::io::write_ply(
+            path,
+            &asset.mesh,
+            odg_geom::io::PlyEncoding::BinaryLittleEndian,
+        )
+        .map_err(wrap)?,
         other => {
             return Err(ObjectsError::MeshLoad {
                 path: path.to_path_buf(),
@@ -72,6 +84,9 @@ pub fn write_asset(asset: &ObjectAsset, path: &Path) -> Result<PathBuf, ObjectsE
         split: asset.split,
     })
     .expect("the sidecar serialises");
-    std::fs::write(&side, json).map_err(|source| ObjectsError::Io { path: side.clone(), source })?;
+    std::fs::write(&side, json).map_err(|source| ObjectsError::Io {
+        path: side.clone(),
+        source,
+    })?;
     Ok(side)
 }

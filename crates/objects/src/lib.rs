@@ -33,6 +33,8 @@ pub use asset::{ObjectAsset, POINT_CLOUD_SIZE, PointCloud};
 pub use category::{CategorySpec, Exposure, Functionality, builtin_categories, find_category};
 pub use error::ObjectsError;
 pub use part::{PartInfo, PartRole};
-pub use pool::{CategoryInfo, CategorySizePair, InstanceInfo, ObjectPool, PoolConfig, ProceduralShape};
+pub use pool::{
+    CategoryInfo, CategorySizePair, InstanceInfo, ObjectPool, PoolConfig, ProceduralShape,
+};
 pub use size_class::{SizeClass, SizeClassConfig};
 pub use split::Split;

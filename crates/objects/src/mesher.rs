@@ -38,8 +38,15 @@ pub enum MesherError {
     #[error("mesher bounds are empty or not finite: {lo:?} .. {hi:?}")]
     BadBounds { lo: [Real; 3], hi: [Real; 3] },
     /// The grid would exceed the point budget. Fix: a larger cell size.
-    #[error("mesher grid of {nx}x{ny}x{nz} points exceeds the budget of {budget} points; use a larger cell")]
-    GridTooLarge { nx: usize, ny: usize, nz: usize, budget: usize },
+    #[error(
+        "mesher grid of {nx}x{ny}x{nz} points exceeds the budget of {budget} points; use a larger cell"
+    )]
+    GridTooLarge {
+        nx: usize,
+        ny: usize,
+        nz: usize,
+        budget: usize,
+    },
     /// No surface was found (the field is positive everywhere on the grid).
     #[error("the field has no surface inside the bounds (no point has a negative distance)")]
     EmptySurface,
@@ -88,17 +95,29 @@ pub fn extract_surface(
     }
     let (lo, hi) = bounds;
     if (0..3).any(|k| !(lo[k].is_finite() && hi[k].is_finite() && hi[k] >= lo[k])) {
-        return Err(MesherError::BadBounds { lo: lo.into(), hi: hi.into() });
+        return Err(MesherError::BadBounds {
+            lo: lo.into(),
+            hi: hi.into(),
+        });
     }
     let origin = lo - odg_core::math::Vec3::repeat(2.0 * h);
     let n: [usize; 3] = std::array::from_fn(|k| ((hi[k] - lo[k]) / h).ceil() as usize + 5);
     let total = n[0] * n[1] * n[2];
     if total > MAX_GRID_POINTS {
-        return Err(MesherError::GridTooLarge { nx: n[0], ny: n[1], nz: n[2], budget: MAX_GRID_POINTS });
+        return Err(MesherError::GridTooLarge {
+            nx: n[0],
+            ny: n[1],
+            nz: n[2],
+            budget: MAX_GRID_POINTS,
+        });
     }
     let idx = |i: usize, j: usize, k: usize| (k * n[1] + j) * n[0] + i;
     let pos = |i: usize, j: usize, k: usize| {
-        Point3::new(origin.x + i as Real * h, origin.y + j as Real * h, origin.z + k as Real * h)
+        Point3::new(
+            origin.x + i as Real * h,
+            origin.y + j as Real * h,
+            origin.z + k as Real * h,
+        )
     };
     // Cells per axis and blocks per axis.
     let cells = [n[0] - 1, n[1] - 1, n[2] - 1];
@@ -118,7 +137,10 @@ pub fn extract_surface(
                     );
                     let half_diag = 0.5
                         * h
-                        * (((c1[0] - c0[0]).pow(2) + (c1[1] - c0[1]).pow(2) + (c1[2] - c0[2]).pow(2)) as Real).sqrt();
+                        * (((c1[0] - c0[0]).pow(2)
+                            + (c1[1] - c0[1]).pow(2)
+                            + (c1[2] - c0[2]).pow(2)) as Real)
+                            .sqrt();
                     // Margin for floating error and bounds that are only nearly 1-Lipschitz.
                     if field(&centre).abs() > 1.25 * half_diag + h {
                         continue;
@@ -160,11 +182,20 @@ pub fn extract_surface(
 /// `origin + h * (i, j, k)`; negative inside. Every boundary point must be non-negative (the
 /// solid must not touch the grid's faces), so the output is closed. Same output guarantees as
 /// [`extract_surface`].
-pub fn extract_surface_from_grid(values: &[Real], n: [usize; 3], origin: Point3, h: Real) -> Result<Mesh, MesherError> {
+pub fn extract_surface_from_grid(
+    values: &[Real],
+    n: [usize; 3],
+    origin: Point3,
+    h: Real,
+) -> Result<Mesh, MesherError> {
     if !(h.is_finite() && h > 0.0) {
         return Err(MesherError::BadCell(h));
     }
-    assert_eq!(values.len(), n[0] * n[1] * n[2], "grid values must be nx*ny*nz long");
+    assert_eq!(
+        values.len(),
+        n[0] * n[1] * n[2],
+        "grid values must be nx*ny*nz long"
+    );
     let cells = [n[0] - 1, n[1] - 1, n[2] - 1];
     let nb: [usize; 3] = std::array::from_fn(|k| cells[k].div_ceil(BLOCK));
     let mut blocks = Vec::new();
@@ -177,17 +208,30 @@ pub fn extract_surface_from_grid(values: &[Real], n: [usize; 3], origin: Point3,
             }
         }
     }
-    let values: Vec<Real> = values.iter().map(|&v| if v == 0.0 { Real::MIN_POSITIVE } else { v }).collect();
+    let values: Vec<Real> = values
+        .iter()
+        .map(|&v| if v == 0.0 { Real::MIN_POSITIVE } else { v })
+        .collect();
     polygonise(&values, n, origin, h, &blocks)
 }
 
 type Block = ([usize; 3], [usize; 3]);
 
-fn polygonise(values: &[Real], n: [usize; 3], origin: Point3, h: Real, active_blocks: &[Block]) -> Result<Mesh, MesherError> {
+fn polygonise(
+    values: &[Real],
+    n: [usize; 3],
+    origin: Point3,
+    h: Real,
+    active_blocks: &[Block],
+) -> Result<Mesh, MesherError> {
     let total = n[0] * n[1] * n[2];
     let idx = |i: usize, j: usize, k: usize| (k * n[1] + j) * n[0] + i;
     let pos = |i: usize, j: usize, k: usize| {
-        Point3::new(origin.x + i as Real * h, origin.y + j as Real * h, origin.z + k as Real * h)
+        Point3::new(
+            origin.x + i as Real * h,
+            origin.y + j as Real * h,
+            origin.z + k as Real * h,
+        )
     };
     let mut vertices: Vec<[Real; 3]> = Vec::new();
     let mut faces: Vec<[u32; 3]> = Vec::new();
@@ -197,17 +241,26 @@ fn polygonise(values: &[Real], n: [usize; 3], origin: Point3, h: Real, active_bl
         for k in c0[2]..c1[2] {
             for j in c0[1]..c1[1] {
                 for i in c0[0]..c1[0] {
-                    let corner_idx: [usize; 8] = std::array::from_fn(|c| idx(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1)));
+                    let corner_idx: [usize; 8] = std::array::from_fn(|c| {
+                        idx(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1))
+                    });
                     let v: [Real; 8] = std::array::from_fn(|c| values[corner_idx[c]]);
-                    debug_assert!(v.iter().all(|x| !x.is_nan()), "mesher read an unevaluated grid point");
-                    let inside_mask = v.iter().enumerate().fold(0u8, |m, (c, x)| if *x < 0.0 { m | 1 << c } else { m });
+                    debug_assert!(
+                        v.iter().all(|x| !x.is_nan()),
+                        "mesher read an unevaluated grid point"
+                    );
+                    let inside_mask = v
+                        .iter()
+                        .enumerate()
+                        .fold(0u8, |m, (c, x)| if *x < 0.0 { m | 1 << c } else { m });
                     if inside_mask != 0 {
                         any_inside = true;
                     }
                     if inside_mask == 0 || inside_mask == 0xff {
                         continue;
                     }
-                    let corner_pos = |c: usize| pos(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1));
+                    let corner_pos =
+                        |c: usize| pos(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1));
                     for tet in &TETS {
                         let (mut inside, mut ni) = ([0usize; 4], 0);
                         let (mut outside, mut no) = ([0usize; 4], 0);
@@ -239,16 +292,25 @@ fn polygonise(values: &[Real], n: [usize; 3], origin: Point3, h: Real, active_bl
                         let mut tris = [[0u32; 3]; 2];
                         let nt = match (ni, no) {
                             (1, 3) => {
-                                tris[0] = [vert(inside[0], outside[0]), vert(inside[0], outside[1]), vert(inside[0], outside[2])];
+                                tris[0] = [
+                                    vert(inside[0], outside[0]),
+                                    vert(inside[0], outside[1]),
+                                    vert(inside[0], outside[2]),
+                                ];
                                 1
                             }
                             (3, 1) => {
-                                tris[0] = [vert(inside[0], outside[0]), vert(inside[1], outside[0]), vert(inside[2], outside[0])];
+                                tris[0] = [
+                                    vert(inside[0], outside[0]),
+                                    vert(inside[1], outside[0]),
+                                    vert(inside[2], outside[0]),
+                                ];
                                 1
                             }
                             (2, 2) => {
                                 let (a, b, c, d) = (inside[0], inside[1], outside[0], outside[1]);
-                                let (ac, ad, bd, bc) = (vert(a, c), vert(a, d), vert(b, d), vert(b, c));
+                                let (ac, ad, bd, bc) =
+                                    (vert(a, c), vert(a, d), vert(b, d), vert(b, c));
                                 tris[0] = [ac, ad, bd];
                                 tris[1] = [ac, bd, bc];
                                 2
@@ -256,7 +318,11 @@ fn polygonise(values: &[Real], n: [usize; 3], origin: Point3, h: Real, active_bl
                             _ => unreachable!("tetrahedron split {ni}+{no} is not 1-3, 2-2 or 3-1"),
                         };
                         // Outward = from the inside corners towards the outside corners.
-                        let mean = |cs: &[usize]| cs.iter().fold(odg_core::math::Vec3::zeros(), |s, &c| s + corner_pos(c).coords) / cs.len() as Real;
+                        let mean = |cs: &[usize]| {
+                            cs.iter().fold(odg_core::math::Vec3::zeros(), |s, &c| {
+                                s + corner_pos(c).coords
+                            }) / cs.len() as Real
+                        };
                         let out_dir = mean(outside) - mean(inside);
                         for mut t in tris.into_iter().take(nt) {
                             let [p0, p1, p2] = t.map(|q| Point3::from(vertices[q as usize]));
@@ -287,28 +353,87 @@ mod tests {
 
     #[test]
     fn sphere_is_closed_outward_and_has_the_right_volume() {
-        let b = (Point3::new(-0.05, -0.05, -0.05), Point3::new(0.05, 0.05, 0.05));
-        let m = extract_surface(&sphere, b, &MesherConfig { cell_m: 0.002, skip_empty_blocks: true }).unwrap();
+        let b = (
+            Point3::new(-0.05, -0.05, -0.05),
+            Point3::new(0.05, 0.05, 0.05),
+        );
+        let m = extract_surface(
+            &sphere,
+            b,
+            &MesherConfig {
+                cell_m: 0.002,
+                skip_empty_blocks: true,
+            },
+        )
+        .unwrap();
         check_closed_manifold(&m).unwrap();
         let exact = 4.0 / 3.0 * std::f64::consts::PI * 0.05f64.powi(3);
         let vol = m.signed_volume();
-        assert!(vol > 0.0, "outward winding gives positive volume, got {vol}");
-        assert!((vol - exact).abs() / exact < 0.01, "volume {vol} vs exact {exact}");
+        assert!(
+            vol > 0.0,
+            "outward winding gives positive volume, got {vol}"
+        );
+        assert!(
+            (vol - exact).abs() / exact < 0.01,
+            "volume {vol} vs exact {exact}"
+        );
     }
 
     #[test]
     fn skipping_empty_blocks_does_not_change_the_mesh() {
-        let b = (Point3::new(-0.05, -0.05, -0.05), Point3::new(0.05, 0.05, 0.05));
-        let a = extract_surface(&sphere, b, &MesherConfig { cell_m: 0.003, skip_empty_blocks: true }).unwrap();
-        let full = extract_surface(&sphere, b, &MesherConfig { cell_m: 0.003, skip_empty_blocks: false }).unwrap();
+        let b = (
+            Point3::new(-0.05, -0.05, -0.05),
+            Point3::new(0.05, 0.05, 0.05),
+        );
+        let a = extract_surface(
+            &sphere,
+            b,
+            &MesherConfig {
+                cell_m: 0.003,
+                skip_empty_blocks: true,
+            },
+        )
+        .unwrap();
+        let full = extract_surface(
+            &sphere,
+            b,
+            &MesherConfig {
+                cell_m: 0.003,
+                skip_empty_blocks: false,
+            },
+        )
+        .unwrap();
         assert_eq!(a, full);
     }
 
     #[test]
     fn empty_field_and_bad_cell_are_errors() {
-        let b = (Point3::new(-0.05, -0.05, -0.05), Point3::new(0.05, 0.05, 0.05));
+        let b = (
+            Point3::new(-0.05, -0.05, -0.05),
+            Point3::new(0.05, 0.05, 0.05),
+        );
         let far = |p: &Point3| p.coords.norm() + 1.0;
-        assert!(matches!(extract_surface(&far, b, &MesherConfig { cell_m: 0.01, skip_empty_blocks: true }), Err(MesherError::EmptySurface)));
-        assert!(matches!(extract_surface(&sphere, b, &MesherConfig { cell_m: 0.0, skip_empty_blocks: true }), Err(MesherError::BadCell(_))));
+        assert!(matches!(
+            extract_surface(
+                &far,
+                b,
+                &MesherConfig {
+                    cell_m: 0.01,
+                    skip_empty_blocks: true
+                }
+            ),
+            Err(MesherError::EmptySurface)
+        ));
+        assert!(matches!(
+            extract_surface(
+                &sphere,
+                b,
+                &MesherConfig {
+                    cell_m: 0.0,
+                    skip_empty_blocks: true
+                }
+            ),
+            Err(MesherError::BadCell(_))
+        ));
     }
 }

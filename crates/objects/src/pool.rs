@@ -151,10 +151,24 @@ impl ProceduralShape {
     pub fn mesh_with_parts(&self) -> Result<(Mesh, Vec<u16>), ObjectsError> {
         let bounds = self.sdf.bounds();
         let field = |p: &Point3| self.sdf.distance(p);
-        let mesh = extract_surface(&field, bounds, &MesherConfig { cell_m: self.cell_m, skip_empty_blocks: true })
-            .map_err(|source| ObjectsError::Meshing { id: self.id.clone(), source })?;
-        crate::validate::check_closed_manifold(&mesh)
-            .map_err(|source| ObjectsError::NotClosed { id: self.id.clone(), source })?;
+        let mesh = extract_surface(
+            &field,
+            bounds,
+            &MesherConfig {
+                cell_m: self.cell_m,
+                skip_empty_blocks: true,
+            },
+        )
+        .map_err(|source| ObjectsError::Meshing {
+            id: self.id.clone(),
+            source,
+        })?;
+        crate::validate::check_closed_manifold(&mesh).map_err(|source| {
+            ObjectsError::NotClosed {
+                id: self.id.clone(),
+                source,
+            }
+        })?;
         let parts = self.sdf.parts();
         let labels = {
             use rayon::prelude::*;
@@ -163,7 +177,9 @@ impl ProceduralShape {
                 .map(|f| {
                     let [a, b, c] = mesh.triangle(f);
                     let centre = Point3::from((a.coords + b.coords + c.coords) / 3.0);
-                    nearest_of(&parts, &centre).unwrap_or(0).min(self.num_parts.saturating_sub(1) as u16)
+                    nearest_of(&parts, &centre)
+                        .unwrap_or(0)
+                        .min(self.num_parts.saturating_sub(1) as u16)
                 })
                 .collect()
         };
@@ -189,7 +205,8 @@ fn splitmix(mut x: u64) -> u64 {
 
 /// A ChaCha8 stream for `(pool seed, category, purpose, index)`.
 fn stream(seed: u64, category: &str, purpose: u64, index: u64) -> (u64, ChaCha8Rng) {
-    let s = splitmix(splitmix(seed ^ fnv1a(category)) ^ splitmix(purpose.wrapping_mul(0x1000) ^ index));
+    let s =
+        splitmix(splitmix(seed ^ fnv1a(category)) ^ splitmix(purpose.wrapping_mul(0x1000) ^ index));
     (s, ChaCha8Rng::seed_from_u64(s))
 }
 
@@ -262,26 +279,40 @@ impl ObjectPool {
                 expected: "more than test_instances_per_category, so training instances remain",
             });
         }
-        if !(config.size_classes.class_span_m.is_finite() && config.size_classes.class_span_m > 0.0) {
+        if !(config.size_classes.class_span_m.is_finite() && config.size_classes.class_span_m > 0.0)
+        {
             return Err(ObjectsError::BadConfig {
                 field: "size_classes.class_span_m",
                 value: config.size_classes.class_span_m.to_string(),
                 expected: "a positive number of metres",
             });
         }
-        if !(config.min_cell_m > 0.0 && config.max_cell_m >= config.min_cell_m && config.cells_per_diagonal > 0.0) {
+        if !(config.min_cell_m > 0.0
+            && config.max_cell_m >= config.min_cell_m
+            && config.cells_per_diagonal > 0.0)
+        {
             return Err(ObjectsError::BadConfig {
                 field: "min_cell_m / max_cell_m / cells_per_diagonal",
-                value: format!("{} / {} / {}", config.min_cell_m, config.max_cell_m, config.cells_per_diagonal),
+                value: format!(
+                    "{} / {} / {}",
+                    config.min_cell_m, config.max_cell_m, config.cells_per_diagonal
+                ),
                 expected: "0 < min_cell_m <= max_cell_m and cells_per_diagonal > 0",
             });
         }
         let specs = builtin_categories();
         let infos = {
             use rayon::prelude::*;
-            specs.par_iter().map(|s| category_info(s, &config)).collect()
+            specs
+                .par_iter()
+                .map(|s| category_info(s, &config))
+                .collect()
         };
-        Ok(ObjectPool { config, specs, infos })
+        Ok(ObjectPool {
+            config,
+            specs,
+            infos,
+        })
     }
 
     /// The settings.
@@ -296,16 +327,27 @@ impl ObjectPool {
 
     /// A category by name.
     pub fn category(&self, name: &str) -> Result<&CategoryInfo, ObjectsError> {
-        self.infos.iter().find(|c| c.name == name).ok_or_else(|| ObjectsError::UnknownCategory {
-            name: name.to_string(),
-            context: None,
-            known: self.infos.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", "),
-        })
+        self.infos
+            .iter()
+            .find(|c| c.name == name)
+            .ok_or_else(|| ObjectsError::UnknownCategory {
+                name: name.to_string(),
+                context: None,
+                known: self
+                    .infos
+                    .iter()
+                    .map(|c| c.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            })
     }
 
     /// Every instance id, category by category.
     pub fn ids(&self) -> Vec<String> {
-        self.infos.iter().flat_map(|c| c.instances.iter().map(|i| i.id.clone())).collect()
+        self.infos
+            .iter()
+            .flat_map(|c| c.instances.iter().map(|i| i.id.clone()))
+            .collect()
     }
 
     /// Metadata of instance `id` (`category/NNN`).
@@ -327,12 +369,21 @@ impl ObjectPool {
     /// The shape (SDF in the canonical frame) of instance `id`.
     pub fn shape(&self, id: &str) -> Result<ProceduralShape, ObjectsError> {
         let info = self.info(id)?;
-        let spec = self.specs.iter().find(|s| s.name == info.category).expect("pool specs and infos list the same categories");
+        let spec = self
+            .specs
+            .iter()
+            .find(|s| s.name == info.category)
+            .expect("pool specs and infos list the same categories");
         let sdf = centred_sdf(spec, info.instance_seed, info.size_u);
         let cell_m = (info.max_diagonal_m / self.config.cells_per_diagonal)
             .min(0.5 * spec.min_feature_m)
             .clamp(self.config.min_cell_m, self.config.max_cell_m);
-        Ok(ProceduralShape { id: info.id.clone(), sdf, cell_m, num_parts: spec.parts.len() })
+        Ok(ProceduralShape {
+            id: info.id.clone(),
+            sdf,
+            cell_m,
+            num_parts: spec.parts.len(),
+        })
     }
 
     /// The full asset of instance `id`: meshes it (well under a second).
@@ -353,14 +404,21 @@ impl ObjectPool {
             max_diagonal_m: info.max_diagonal_m,
             size_class: Some(info.size_class),
             split: Some(info.split),
-            source: AssetSource::Procedural { pool_seed: self.config.seed, instance_seed: info.instance_seed, cell_m: shape.cell_m },
+            source: AssetSource::Procedural {
+                pool_seed: self.config.seed,
+                instance_seed: info.instance_seed,
+                cell_m: shape.cell_m,
+            },
         })
     }
 }
 
 fn raw_sdf(spec: &CategorySpec, instance_seed: u64, size_u: Real) -> Sdf {
     let mut rng = ChaCha8Rng::seed_from_u64(instance_seed);
-    let mut ctx = ShapeCtx { rng: &mut rng, size_u };
+    let mut ctx = ShapeCtx {
+        rng: &mut rng,
+        size_u,
+    };
     (spec.build)(&mut ctx)
 }
 
@@ -369,7 +427,10 @@ fn centred_sdf(spec: &CategorySpec, instance_seed: u64, size_u: Real) -> Sdf {
     let raw = raw_sdf(spec, instance_seed, size_u);
     let (lo, hi) = raw.support_bounds();
     let centre = (lo.coords + hi.coords) * 0.5;
-    Sdf::Transformed { object_from_local: Iso3::translation(-centre.x, -centre.y, -centre.z), body: Box::new(raw) }
+    Sdf::Transformed {
+        object_from_local: Iso3::translation(-centre.x, -centre.y, -centre.z),
+        body: Box::new(raw),
+    }
 }
 
 fn category_info(spec: &CategorySpec, config: &PoolConfig) -> CategoryInfo {
@@ -378,7 +439,10 @@ fn category_info(spec: &CategorySpec, config: &PoolConfig) -> CategoryInfo {
     let (_, mut size_rng) = stream(config.seed, spec.name, 1, 0);
     let mut strata: Vec<usize> = (0..n).collect();
     strata.shuffle(&mut size_rng);
-    let size_u: Vec<Real> = strata.iter().map(|&s| (s as Real + size_rng.random_range(0.2..0.8)) / n as Real).collect();
+    let size_u: Vec<Real> = strata
+        .iter()
+        .map(|&s| (s as Real + size_rng.random_range(0.2..0.8)) / n as Real)
+        .collect();
     let mut instances: Vec<InstanceInfo> = (0..n)
         .map(|i| {
             let (seed, _) = stream(config.seed, spec.name, 2, i as u64);
@@ -414,7 +478,10 @@ fn category_info(spec: &CategorySpec, config: &PoolConfig) -> CategoryInfo {
             break;
         }
         let class = instances[i].size_class;
-        let remaining = instances.iter().filter(|o| o.size_class == class && o.index != i && !tests.contains(&o.index)).count();
+        let remaining = instances
+            .iter()
+            .filter(|o| o.size_class == class && o.index != i && !tests.contains(&o.index))
+            .count();
         if remaining >= 1 {
             tests.push(i);
         }
@@ -430,15 +497,28 @@ fn category_info(spec: &CategorySpec, config: &PoolConfig) -> CategoryInfo {
     }
     let mut pairs = Vec::new();
     for &class in SizeClass::classes_for(assignment.count) {
-        let members: Vec<usize> = instances.iter().filter(|i| i.size_class == class).map(|i| i.index).collect();
+        let members: Vec<usize> = instances
+            .iter()
+            .filter(|i| i.size_class == class)
+            .map(|i| i.index)
+            .collect();
         let mut ds: Vec<Real> = members.iter().map(|&i| diagonals[i]).collect();
         ds.sort_by(|a, b| a.total_cmp(b));
-        let median = if ds.len() % 2 == 1 { ds[ds.len() / 2] } else { 0.5 * (ds[ds.len() / 2 - 1] + ds[ds.len() / 2]) };
+        let median = if ds.len() % 2 == 1 {
+            ds[ds.len() / 2]
+        } else {
+            0.5 * (ds[ds.len() / 2 - 1] + ds[ds.len() / 2])
+        };
         let rep = members
             .iter()
             .copied()
             .filter(|&i| instances[i].split != Split::Test)
-            .min_by(|&a, &b| (diagonals[a] - median).abs().total_cmp(&(diagonals[b] - median).abs()).then(a.cmp(&b)))
+            .min_by(|&a, &b| {
+                (diagonals[a] - median)
+                    .abs()
+                    .total_cmp(&(diagonals[b] - median).abs())
+                    .then(a.cmp(&b))
+            })
             .expect("the split keeps a non-test instance in every size class");
         instances[rep].representative = true;
         pairs.push(CategorySizePair {
@@ -469,13 +549,23 @@ mod tests {
     fn ids_parse_and_format() {
         assert_eq!(format_id("mug", 3), "mug/003");
         assert_eq!(parse_id("mug/003").unwrap(), ("mug", 3));
-        assert!(parse_id("mug/").is_err() && parse_id("/3").is_err() && parse_id("mug/-1").is_err());
+        assert!(
+            parse_id("mug/").is_err() && parse_id("/3").is_err() && parse_id("mug/-1").is_err()
+        );
     }
 
     #[test]
     fn diagonal_of_a_capsule_is_its_length_plus_diameter() {
-        let s = Sdf::prim(crate::sdf::Primitive::Capsule { a: Point3::new(-0.1, 0.0, 0.0), b: Point3::new(0.1, 0.05, 0.0), radius_m: 0.01 });
+        let s = Sdf::prim(crate::sdf::Primitive::Capsule {
+            a: Point3::new(-0.1, 0.0, 0.0),
+            b: Point3::new(0.1, 0.05, 0.0),
+            radius_m: 0.01,
+        });
         let exact = (0.2f64 * 0.2 + 0.05 * 0.05).sqrt() + 0.02;
-        assert!((max_diagonal_of_sdf(&s) - exact).abs() < 1e-6, "{} vs {exact}", max_diagonal_of_sdf(&s));
+        assert!(
+            (max_diagonal_of_sdf(&s) - exact).abs() < 1e-6,
+            "{} vs {exact}",
+            max_diagonal_of_sdf(&s)
+        );
     }
 }

@@ -119,7 +119,11 @@ pub fn assign_size_classes(diagonals_m: &[f64], config: &SizeClassConfig) -> Siz
     for (rank, &i) in order.iter().enumerate() {
         classes[i] = names[rank * count as usize / n];
     }
-    SizeClassAssignment { diagonal_std_m: sigma, count, classes }
+    SizeClassAssignment {
+        diagonal_std_m: sigma,
+        count,
+        classes,
+    }
 }
 
 #[cfg(test)]
@@ -145,16 +149,32 @@ mod tests {
         let mid: Vec<f64> = (0..12).map(|i| 0.10 + 0.05 * i as f64 / 11.0).collect();
         let a = assign_size_classes(&mid, &c);
         assert_eq!(a.count, 2, "σ = {}", a.diagonal_std_m);
-        assert_eq!(a.classes.iter().filter(|&&k| k == SizeClass::Small).count(), 6);
+        assert_eq!(
+            a.classes.iter().filter(|&&k| k == SizeClass::Small).count(),
+            6
+        );
         assert_eq!(a.classes[0], SizeClass::Small);
         assert_eq!(a.classes[11], SizeClass::Large);
         // Evenly over 12 cm: σ = 3.75 cm -> 3 classes, 4 each, ordered by diagonal.
-        let wide: Vec<f64> = (0..12).rev().map(|i| 0.08 + 0.12 * i as f64 / 11.0).collect();
+        let wide: Vec<f64> = (0..12)
+            .rev()
+            .map(|i| 0.08 + 0.12 * i as f64 / 11.0)
+            .collect();
         let a = assign_size_classes(&wide, &c);
         assert_eq!(a.count, 3);
-        assert_eq!(a.classes[0], SizeClass::Large, "input 0 has the largest diagonal");
+        assert_eq!(
+            a.classes[0],
+            SizeClass::Large,
+            "input 0 has the largest diagonal"
+        );
         assert_eq!(a.classes[11], SizeClass::Small);
-        assert_eq!(a.classes.iter().filter(|&&k| k == SizeClass::Medium).count(), 4);
+        assert_eq!(
+            a.classes
+                .iter()
+                .filter(|&&k| k == SizeClass::Medium)
+                .count(),
+            4
+        );
     }
 
     #[test]
@@ -163,7 +183,14 @@ mod tests {
         // Two values ±s around a mean have σ = s.
         let s = c.one_class_max_std_m();
         assert_eq!(assign_size_classes(&[0.1 - s, 0.1 + s], &c).count, 1);
-        assert_eq!(assign_size_classes(&[0.1 - 1.01 * s, 0.1 + 1.01 * s], &c).count, 2);
-        assert_eq!(assign_size_classes(&[0.1, 0.3], &c).count, 2, "two instances cannot make 3 classes");
+        assert_eq!(
+            assign_size_classes(&[0.1 - 1.01 * s, 0.1 + 1.01 * s], &c).count,
+            2
+        );
+        assert_eq!(
+            assign_size_classes(&[0.1, 0.3], &c).count,
+            2,
+            "two instances cannot make 3 classes"
+        );
     }
 }

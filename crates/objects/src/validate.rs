@@ -14,7 +14,9 @@ pub enum TopologyError {
     #[error("face {face} {indices:?} repeats a vertex")]
     DegenerateFace { face: usize, indices: [u32; 3] },
     /// A directed edge is used by more than one face (non-manifold edge or flipped neighbour).
-    #[error("directed edge {a}->{b} is used by {count} faces (non-manifold or inconsistently wound)")]
+    #[error(
+        "directed edge {a}->{b} is used by {count} faces (non-manifold or inconsistently wound)"
+    )]
     DirectedEdgeReused { a: u32, b: u32, count: usize },
     /// An edge has no opposite half-edge: the surface has a hole there.
     #[error("edge {a}->{b} has no twin: the surface is open (a hole) there")]
@@ -24,25 +26,40 @@ pub enum TopologyError {
 /// Checks that every edge is shared by exactly two faces that traverse it in opposite
 /// directions (closed, edge-manifold, consistently oriented).
 pub fn check_closed_manifold(mesh: &Mesh) -> Result<(), TopologyError> {
-    let mut directed: HashMap<(u32, u32), usize> = HashMap::with_capacity(mesh.faces.len() * 3);
+    // Directed edges as sorted u64 keys `a << 32 | b`: duplicates are neighbours, twins are
+    // found by binary search (no hashing; this runs on every generated mesh).
+    let mut directed: Vec<u64> = Vec::with_capacity(mesh.faces.len() * 3);
     for (fi, f) in mesh.faces.iter().enumerate() {
         if f[0] == f[1] || f[1] == f[2] || f[0] == f[2] {
-            return Err(TopologyError::DegenerateFace { face: fi, indices: *f });
+            return Err(TopologyError::DegenerateFace {
+                face: fi,
+                indices: *f,
+            });
         }
         for e in 0..3 {
-            *directed.entry((f[e], f[(e + 1) % 3])).or_insert(0) += 1;
+            directed.push(((f[e] as u64) << 32) | f[(e + 1) % 3] as u64);
         }
     }
-    // Report the smallest offending edge so the message is deterministic.
-    let mut keys: Vec<_> = directed.iter().collect();
-    keys.sort_unstable();
-    for (&(a, b), &count) in keys {
-        if count > 1 {
-            return Err(TopologyError::DirectedEdgeReused { a, b, count });
+    directed.sort_unstable();
+    let split = |k: u64| ((k >> 32) as u32, k as u32);
+    let mut i = 0;
+    while i < directed.len() {
+        let k = directed[i];
+        let mut j = i + 1;
+        while j < directed.len() && directed[j] == k {
+            j += 1;
         }
-        if !directed.contains_key(&(b, a)) {
+        let (a, b) = split(k);
+        if j - i > 1 {
+            return Err(TopologyError::DirectedEdgeReused { a, b, count: j - i });
+        }
+        if directed
+            .binary_search(&(((b as u64) << 32) | a as u64))
+            .is_err()
+        {
             return Err(TopologyError::OpenEdge { a, b });
         }
+        i = j;
     }
     Ok(())
 }
@@ -60,7 +77,10 @@ pub fn connected_components(mesh: &Mesh) -> usize {
     }
     for f in &mesh.faces {
         for e in 0..3 {
-            let (a, b) = (find(&mut parent, f[e] as usize), find(&mut parent, f[(e + 1) % 3] as usize));
+            let (a, b) = (
+                find(&mut parent, f[e] as usize),
+                find(&mut parent, f[(e + 1) % 3] as usize),
+            );
             if a != b {
                 parent[a] = b;
             }
@@ -72,7 +92,9 @@ pub fn connected_components(mesh: &Mesh) -> usize {
             used[v as usize] = true;
         }
     }
-    (0..n).filter(|&v| used[v] && find(&mut parent, v) == v).count()
+    (0..n)
+        .filter(|&v| used[v] && find(&mut parent, v) == v)
+        .count()
 }
 
 /// Face-connected components (faces sharing a vertex are connected), each a sorted list of
@@ -89,7 +111,10 @@ pub fn face_components(mesh: &Mesh) -> Vec<Vec<usize>> {
     }
     for f in &mesh.faces {
         for e in 0..3 {
-            let (a, b) = (find(&mut parent, f[e] as usize), find(&mut parent, f[(e + 1) % 3] as usize));
+            let (a, b) = (
+                find(&mut parent, f[e] as usize),
+                find(&mut parent, f[(e + 1) % 3] as usize),
+            );
             if a != b {
                 parent[a] = b;
             }
@@ -114,7 +139,12 @@ mod tests {
 
     fn tetra() -> Mesh {
         Mesh {
-            vertices: vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            vertices: vec![
+                [0.0, 0.0, 0.0],
+                [1.0, 0.0, 0.0],
+                [0.0, 1.0, 0.0],
+                [0.0, 0.0, 1.0],
+            ],
             faces: vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
         }
     }
@@ -129,9 +159,15 @@ mod tests {
     fn missing_face_is_an_open_edge_and_flipped_face_is_reused_edge() {
         let mut open = tetra();
         open.faces.pop();
-        assert!(matches!(check_closed_manifold(&open), Err(TopologyError::OpenEdge { .. })));
+        assert!(matches!(
+            check_closed_manifold(&open),
+            Err(TopologyError::OpenEdge { .. })
+        ));
         let mut flipped = tetra();
         flipped.faces[3] = [1, 3, 2];
-        assert!(matches!(check_closed_manifold(&flipped), Err(TopologyError::DirectedEdgeReused { .. })));
+        assert!(matches!(
+            check_closed_manifold(&flipped),
+            Err(TopologyError::DirectedEdgeReused { .. })
+        ));
     }
 }

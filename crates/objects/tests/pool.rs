@@ -13,14 +13,26 @@ fn same_seed_gives_identical_meshes_and_another_seed_differs() {
     let b = ObjectPool::builtin().asset("mug/003").unwrap();
     assert_eq!(a.mesh, b.mesh, "same seed, same mesh");
     assert_eq!(a.face_parts, b.face_parts);
-    let other = ObjectPool::try_builtin(PoolConfig { seed: 7, ..PoolConfig::default() }).unwrap().asset("mug/003").unwrap();
-    assert_ne!(a.mesh.vertices, other.mesh.vertices, "a different seed gives a different instance");
+    let other = ObjectPool::try_builtin(PoolConfig {
+        seed: 7,
+        ..PoolConfig::default()
+    })
+    .unwrap()
+    .asset("mug/003")
+    .unwrap();
+    assert_ne!(
+        a.mesh.vertices, other.mesh.vertices,
+        "a different seed gives a different instance"
+    );
 }
 
 #[test]
 fn metadata_is_deterministic_and_independent_of_thread_count() {
     let a = ObjectPool::builtin();
-    let single = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let single = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
     let b = single.install(ObjectPool::builtin);
     assert_eq!(a.categories(), b.categories());
 }
@@ -51,7 +63,11 @@ fn every_builtin_instance_is_watertight_connected_and_fully_labelled() {
                 return Some(format!("{id}: {comps} connected components, expected 1"));
             }
             if a.face_parts.len() != a.mesh.faces.len() {
-                return Some(format!("{id}: {} labels for {} faces", a.face_parts.len(), a.mesh.faces.len()));
+                return Some(format!(
+                    "{id}: {} labels for {} faces",
+                    a.face_parts.len(),
+                    a.mesh.faces.len()
+                ));
             }
             if let Some(p) = a.face_parts.iter().find(|&&p| p as usize >= a.parts.len()) {
                 return Some(format!("{id}: label {p} past {} parts", a.parts.len()));
@@ -63,13 +79,24 @@ fn every_builtin_instance_is_watertight_connected_and_fully_labelled() {
             None
         })
         .collect();
-    assert!(failures.is_empty(), "{} failures:\n{}", failures.len(), failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "{} failures:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
 }
 
 #[test]
 fn geometry_crate_sees_the_meshes_as_solids() {
     let pool = ObjectPool::builtin();
-    for id in ["knife/000", "mug/001", "scissors/004", "frisbee/002", "toy_car/007"] {
+    for id in [
+        "knife/000",
+        "mug/001",
+        "scissors/004",
+        "frisbee/002",
+        "toy_car/007",
+    ] {
         let a = pool.asset(id).unwrap();
         let report = odg_geom::validate(&a.mesh);
         report.check_solid(id).unwrap();
@@ -88,10 +115,22 @@ fn required_categories_exist_with_their_split() {
     };
     use Exposure::*;
     use Functionality::*;
-    expect("bottle, bowl, brush, can, hammer, knife, mug, scissors, teapot, toothbrush, screwdriver, spatula, frying_pan, kettle, spray_bottle", Functional, Seen);
+    expect(
+        "bottle, bowl, brush, can, hammer, knife, mug, scissors, teapot, toothbrush, screwdriver, spatula, frying_pan, kettle, spray_bottle",
+        Functional,
+        Seen,
+    );
     expect("spoon, cup, dumbbell, spanner, whistle", Functional, Unseen);
-    expect("banana, ball, box, egg, lemon, orange, pear, carrot, donut, book, soap, tissue_box, toy_car", NonFunctional, Seen);
-    expect("chili, umbrella, frisbee, chicken_leg, toy_animal", NonFunctional, Unseen);
+    expect(
+        "banana, ball, box, egg, lemon, orange, pear, carrot, donut, book, soap, tissue_box, toy_car",
+        NonFunctional,
+        Seen,
+    );
+    expect(
+        "chili, umbrella, frisbee, chicken_leg, toy_animal",
+        NonFunctional,
+        Unseen,
+    );
     assert!(pool.categories().len() >= 40);
     assert!(pool.categories().iter().all(|c| c.instances.len() >= 12));
 }
@@ -100,9 +139,17 @@ fn required_categories_exist_with_their_split() {
 fn splits_hold_out_three_test_instances_and_keep_unseen_out_of_training() {
     let pool = ObjectPool::builtin();
     for c in pool.categories() {
-        let tests = c.instances.iter().filter(|i| i.split == Split::Test).count();
+        let tests = c
+            .instances
+            .iter()
+            .filter(|i| i.split == Split::Test)
+            .count();
         assert_eq!(tests, 3, "{}: {tests} test instances", c.name);
-        let train = c.instances.iter().filter(|i| i.split.is_trainable()).count();
+        let train = c
+            .instances
+            .iter()
+            .filter(|i| i.split.is_trainable())
+            .count();
         match c.exposure {
             Exposure::Unseen => assert_eq!(train, 0, "{}: unseen categories never train", c.name),
             Exposure::Seen => assert_eq!(train, c.instances.len() - 3, "{}", c.name),
@@ -117,7 +164,11 @@ fn size_classes_match_the_designed_ranges_and_pairs_have_representatives() {
     let mut pairs = 0;
     for c in pool.categories() {
         let spec = odg_objects::find_category(&c.name).unwrap();
-        assert_eq!(c.size_class_count, spec.designed_size_classes, "{}: σ = {:.4} m", c.name, c.diagonal_std_m);
+        assert_eq!(
+            c.size_class_count, spec.designed_size_classes,
+            "{}: σ = {:.4} m",
+            c.name, c.diagonal_std_m
+        );
         // The count follows the documented thresholds.
         let expected = if c.diagonal_std_m <= cfg.one_class_max_std_m() {
             1
@@ -131,15 +182,36 @@ fn size_classes_match_the_designed_ranges_and_pairs_have_representatives() {
         for p in &c.pairs {
             pairs += 1;
             let rep = pool.info(&p.representative_id).unwrap();
-            assert!(rep.representative && rep.split != Split::Test, "{}: representative {} must not be a test instance", c.name, rep.id);
+            assert!(
+                rep.representative && rep.split != Split::Test,
+                "{}: representative {} must not be a test instance",
+                c.name,
+                rep.id
+            );
             assert_eq!(rep.size_class, p.size_class);
             assert!(p.instance_ids.contains(&rep.id));
         }
         // Larger classes hold larger diagonals.
-        let max_of = |k: SizeClass| c.instances.iter().filter(|i| i.size_class == k).map(|i| i.max_diagonal_m).fold(0.0, f64::max);
-        let min_of = |k: SizeClass| c.instances.iter().filter(|i| i.size_class == k).map(|i| i.max_diagonal_m).fold(9.0, f64::min);
+        let max_of = |k: SizeClass| {
+            c.instances
+                .iter()
+                .filter(|i| i.size_class == k)
+                .map(|i| i.max_diagonal_m)
+                .fold(0.0, f64::max)
+        };
+        let min_of = |k: SizeClass| {
+            c.instances
+                .iter()
+                .filter(|i| i.size_class == k)
+                .map(|i| i.max_diagonal_m)
+                .fold(9.0, f64::min)
+        };
         if c.size_class_count >= 2 {
-            assert!(max_of(SizeClass::Small) <= min_of(SizeClass::Large), "{}", c.name);
+            assert!(
+                max_of(SizeClass::Small) <= min_of(SizeClass::Large),
+                "{}",
+                c.name
+            );
         }
     }
     assert_eq!(pairs, pool.pairs().len());
@@ -150,7 +222,13 @@ fn size_classes_match_the_designed_ranges_and_pairs_have_representatives() {
 #[test]
 fn analytic_diagonal_matches_the_mesh_and_objects_are_centred() {
     let pool = ObjectPool::builtin();
-    for id in ["bottle/002", "knife/005", "teapot/001", "banana/004", "toy_animal/003"] {
+    for id in [
+        "bottle/002",
+        "knife/005",
+        "teapot/001",
+        "banana/004",
+        "toy_animal/003",
+    ] {
         let info = pool.info(id).unwrap().clone();
         let a = pool.asset(id).unwrap();
         let pts: Vec<Point3> = a.mesh.vertices.iter().map(|v| Point3::from(*v)).collect();
@@ -159,11 +237,23 @@ fn analytic_diagonal_matches_the_mesh_and_objects_are_centred() {
             odg_objects::asset::AssetSource::Procedural { cell_m, .. } => cell_m,
             _ => unreachable!(),
         };
-        assert!((d_mesh - info.max_diagonal_m).abs() < 0.01 * info.max_diagonal_m + 2.0 * cell, "{id}: mesh {d_mesh} vs analytic {}", info.max_diagonal_m);
+        assert!(
+            (d_mesh - info.max_diagonal_m).abs() < 0.01 * info.max_diagonal_m + 2.0 * cell,
+            "{id}: mesh {d_mesh} vs analytic {}",
+            info.max_diagonal_m
+        );
         let (lo, hi) = a.mesh.aabb().unwrap();
         for k in 0..3 {
-            assert!((lo[k] + hi[k]).abs() < 2.0 * cell, "{id}: axis {k} not centred: {} .. {}", lo[k], hi[k]);
-            assert!((hi[k] - lo[k] - info.extents_m[k]).abs() < 2.0 * cell, "{id}: extent {k}");
+            assert!(
+                (lo[k] + hi[k]).abs() < 2.0 * cell,
+                "{id}: axis {k} not centred: {} .. {}",
+                lo[k],
+                hi[k]
+            );
+            assert!(
+                (hi[k] - lo[k] - info.extents_m[k]).abs() < 2.0 * cell,
+                "{id}: extent {k}"
+            );
         }
     }
 }
@@ -174,7 +264,11 @@ fn realistic_sizes_in_metres() {
     let range = |name: &str, axis: usize, lo: f64, hi: f64| {
         for i in &pool.category(name).unwrap().instances {
             let e = i.extents_m[axis];
-            assert!((lo..=hi).contains(&e), "{}: extent {axis} = {e} m outside {lo}..{hi}", i.id);
+            assert!(
+                (lo..=hi).contains(&e),
+                "{}: extent {axis} = {e} m outside {lo}..{hi}",
+                i.id
+            );
         }
     };
     range("mug", 2, 0.07, 0.12);
@@ -191,12 +285,18 @@ fn sdf_is_zero_on_the_mesh_and_negative_inside() {
     let a = pool.asset("cup/004").unwrap();
     for v in a.mesh.vertices.iter().step_by(97) {
         let d = shape.signed_distance(&Point3::from(*v));
-        assert!(d.abs() < shape.cell_m, "vertex {v:?} is {d} m from the zero set");
+        assert!(
+            d.abs() < shape.cell_m,
+            "vertex {v:?} is {d} m from the zero set"
+        );
     }
     // The cup's wall is 3 mm: a point in the wall is inside, the cavity and far away outside.
     let (lo, hi) = a.mesh.aabb().unwrap();
     let mid_z = 0.5 * (lo.z + hi.z);
-    assert!(shape.signed_distance(&Point3::new(0.0, 0.0, mid_z)) > 0.0, "the cavity is empty");
+    assert!(
+        shape.signed_distance(&Point3::new(0.0, 0.0, mid_z)) > 0.0,
+        "the cavity is empty"
+    );
     assert!(shape.signed_distance(&Point3::new(0.0, 0.0, hi.z + 0.05)) > 0.04);
 }
 
@@ -213,7 +313,10 @@ fn point_cloud_has_2048_labelled_coloured_points_on_the_surface() {
     for i in 0..2048 {
         let n = odg_core::math::Vec3::from(pc.normals[i]).norm();
         assert!((n - 1.0).abs() < 1e-9, "normal {i} has length {n}");
-        assert_eq!(pc.colours_rgb[i], a.parts[pc.part_ids[i] as usize].colour_rgb);
+        assert_eq!(
+            pc.colours_rgb[i],
+            a.parts[pc.part_ids[i] as usize].colour_rgb
+        );
         let d = shape.signed_distance(&Point3::from(pc.points[i]));
         assert!(d.abs() < shape.cell_m, "point {i} is {d} m off the surface");
     }
@@ -222,8 +325,14 @@ fn point_cloud_has_2048_labelled_coloured_points_on_the_surface() {
     assert_eq!(pc, a.default_point_cloud(), "same seed, same cloud");
     // Farthest point sampling spreads points: no two closer than 1 mm.
     let p0 = Point3::from(pc.points[0]);
-    let nearest = pc.points[1..].iter().map(|q| (Point3::from(*q) - p0).norm()).fold(f64::INFINITY, f64::min);
-    assert!(nearest > 1e-3, "nearest neighbour of point 0 at {nearest} m");
+    let nearest = pc.points[1..]
+        .iter()
+        .map(|q| (Point3::from(*q) - p0).norm())
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        nearest > 1e-3,
+        "nearest neighbour of point 0 at {nearest} m"
+    );
 }
 
 #[test]
@@ -231,12 +340,20 @@ fn part_labels_follow_the_geometry() {
     // A knife's blade is towards +x, the handle towards -x (the documented frame).
     let a = ObjectPool::builtin().asset("knife/001").unwrap();
     let mean_x = |part: u16| {
-        let xs: Vec<f64> = (0..a.mesh.faces.len()).filter(|&f| a.face_parts[f] == part).map(|f| a.mesh.triangle(f)[0].x).collect();
+        let xs: Vec<f64> = (0..a.mesh.faces.len())
+            .filter(|&f| a.face_parts[f] == part)
+            .map(|f| a.mesh.triangle(f)[0].x)
+            .collect();
         xs.iter().sum::<f64>() / xs.len() as f64
     };
     let handle = a.parts.iter().position(|p| p.name == "handle").unwrap() as u16;
     let blade = a.parts.iter().position(|p| p.name == "blade").unwrap() as u16;
-    assert!(mean_x(handle) < -0.03 && mean_x(blade) > 0.02, "handle at {}, blade at {}", mean_x(handle), mean_x(blade));
+    assert!(
+        mean_x(handle) < -0.03 && mean_x(blade) > 0.02,
+        "handle at {}, blade at {}",
+        mean_x(handle),
+        mean_x(blade)
+    );
     assert_eq!(a.parts[blade as usize].role, odg_objects::PartRole::Avoid);
     assert_eq!(a.parts[handle as usize].role, odg_objects::PartRole::Use);
 }
@@ -244,17 +361,37 @@ fn part_labels_follow_the_geometry() {
 #[test]
 fn bad_ids_and_settings_are_errors() {
     let pool = ObjectPool::builtin();
-    assert!(matches!(pool.info("mug"), Err(odg_objects::ObjectsError::BadId { .. })));
-    assert!(matches!(pool.info("mug/x1"), Err(odg_objects::ObjectsError::BadId { .. })));
-    assert!(matches!(pool.info("teacup/001"), Err(odg_objects::ObjectsError::UnknownCategory { .. })));
-    assert!(matches!(pool.info("mug/012"), Err(odg_objects::ObjectsError::NoSuchInstance { .. })));
-    let e = ObjectPool::try_builtin(PoolConfig { instances_per_category: 3, ..PoolConfig::default() }).unwrap_err();
+    assert!(matches!(
+        pool.info("mug"),
+        Err(odg_objects::ObjectsError::BadId { .. })
+    ));
+    assert!(matches!(
+        pool.info("mug/x1"),
+        Err(odg_objects::ObjectsError::BadId { .. })
+    ));
+    assert!(matches!(
+        pool.info("teacup/001"),
+        Err(odg_objects::ObjectsError::UnknownCategory { .. })
+    ));
+    assert!(matches!(
+        pool.info("mug/012"),
+        Err(odg_objects::ObjectsError::NoSuchInstance { .. })
+    ));
+    let e = ObjectPool::try_builtin(PoolConfig {
+        instances_per_category: 3,
+        ..PoolConfig::default()
+    })
+    .unwrap_err();
     assert!(e.to_string().contains("instances_per_category"), "{e}");
 }
 
 #[test]
 fn more_instances_on_request() {
-    let pool = ObjectPool::try_builtin(PoolConfig { instances_per_category: 20, ..PoolConfig::default() }).unwrap();
+    let pool = ObjectPool::try_builtin(PoolConfig {
+        instances_per_category: 20,
+        ..PoolConfig::default()
+    })
+    .unwrap();
     assert_eq!(pool.category("hammer").unwrap().instances.len(), 20);
     assert!(pool.asset("hammer/019").is_ok());
 }

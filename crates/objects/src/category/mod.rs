@@ -5,7 +5,6 @@
 //! at the origin after generation (see [`crate::pool`]). Each category's `canonical_frame`
 //! says where its x axis points (e.g. "handle towards +x").
 
-
 use crate::part::PartDef;
 use crate::sdf::Sdf;
 use odg_core::math::Real;
@@ -50,7 +49,11 @@ impl ShapeCtx<'_> {
     }
     /// A uniform draw in `[lo, hi)` for shape variety independent of size.
     pub fn vary(&mut self, lo: Real, hi: Real) -> Real {
-        if hi > lo { self.rng.random_range(lo..hi) } else { lo }
+        if hi > lo {
+            self.rng.random_range(lo..hi)
+        } else {
+            lo
+        }
     }
     /// A fair coin.
     pub fn coin(&mut self) -> bool {
@@ -83,14 +86,21 @@ pub struct CategorySpec {
 
 impl std::fmt::Debug for CategorySpec {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("CategorySpec").field("name", &self.name).finish_non_exhaustive()
+        f.debug_struct("CategorySpec")
+            .field("name", &self.name)
+            .finish_non_exhaustive()
     }
 }
 
 /// Shorthand used by the category tables: a `PartDef` literal (promotable to `'static`).
 macro_rules! part {
     ($name:expr, $role:expr, $affords:expr, $colour:expr) => {
-        $crate::part::PartDef { name: $name, role: $role, affords: $affords, colour_rgb: $colour }
+        $crate::part::PartDef {
+            name: $name,
+            role: $role,
+            affords: $affords,
+            colour_rgb: $colour,
+        }
     };
 }
 

@@ -23,7 +23,10 @@ fn at(c: Point3, rot: UnitQuat) -> Iso3 {
 
 /// Ball.
 pub fn sphere(c: Point3, r: Real) -> Sdf {
-    Sdf::placed(Primitive::Sphere { radius_m: r }, at(c, UnitQuat::identity()))
+    Sdf::placed(
+        Primitive::Sphere { radius_m: r },
+        at(c, UnitQuat::identity()),
+    )
 }
 
 /// Axis-aligned ellipsoid (after `rot`).
@@ -39,7 +42,13 @@ pub fn capsule(a: Point3, b: Point3, r: Real) -> Sdf {
 /// Rounded box of half extents `h` rotated by `rot` about its centre `c`.
 pub fn rbox(c: Point3, h: Vec3, rounding: Real, rot: UnitQuat) -> Sdf {
     let rounding = rounding.min(h.min() * 0.99);
-    Sdf::placed(Primitive::RoundBox { half_extents_m: h, rounding_m: rounding }, at(c, rot))
+    Sdf::placed(
+        Primitive::RoundBox {
+            half_extents_m: h,
+            rounding_m: rounding,
+        },
+        at(c, rot),
+    )
 }
 
 /// Rounded cylinder from `a` to `b` (axis `b - a`), radius `r`.
@@ -48,26 +57,44 @@ pub fn cylinder(a: Point3, b: Point3, r: Real, rounding: Real) -> Sdf {
     let half = axis.norm() * 0.5;
     let rounding = rounding.min(r * 0.99).min(half * 0.99);
     Sdf::placed(
-        Primitive::Cylinder { radius_m: r, half_height_m: half, rounding_m: rounding },
+        Primitive::Cylinder {
+            radius_m: r,
+            half_height_m: half,
+            rounding_m: rounding,
+        },
         at(Point3::from((a.coords + b.coords) * 0.5), z_to(axis)),
     )
 }
 
 /// Torus centred at `c` whose ring lies in the plane normal to `axis`.
 pub fn torus(c: Point3, axis: Vec3, major: Real, minor: Real) -> Sdf {
-    Sdf::placed(Primitive::Torus { major_radius_m: major, minor_radius_m: minor }, at(c, z_to(axis)))
+    Sdf::placed(
+        Primitive::Torus {
+            major_radius_m: major,
+            minor_radius_m: minor,
+        },
+        at(c, z_to(axis)),
+    )
 }
 
 /// Solid of revolution about the vertical line through `(cx, cy)` of the radius function
 /// `radius_at(z)` for `z` in `[z0, z1]` (z in the object frame).
 pub fn revolve(cx: Real, cy: Real, z0: Real, z1: Real, radius_at: impl Fn(Real) -> Real) -> Sdf {
     let profile = revolve_profile(z0, z1, 32, radius_at);
-    Sdf::placed(Primitive::Revolved { profile }, Iso3::translation(cx, cy, 0.0))
+    Sdf::placed(
+        Primitive::Revolved { profile },
+        Iso3::translation(cx, cy, 0.0),
+    )
 }
 
 /// Solid of revolution about `axis` through `base` of `radius_at(t)`, `t` the distance along
 /// the axis from `base`, for `t` in `[0, length]`.
-pub fn revolve_along(base: Point3, axis: Vec3, length: Real, radius_at: impl Fn(Real) -> Real) -> Sdf {
+pub fn revolve_along(
+    base: Point3,
+    axis: Vec3,
+    length: Real,
+    radius_at: impl Fn(Real) -> Real,
+) -> Sdf {
     let profile = revolve_profile(0.0, length, 32, radius_at);
     Sdf::placed(Primitive::Revolved { profile }, at(base, z_to(axis)))
 }
@@ -76,30 +103,53 @@ pub fn revolve_along(base: Point3, axis: Vec3, length: Real, radius_at: impl Fn(
 /// thickened to `thickness`.
 pub fn shell(cx: Real, cy: Real, polyline: Vec<[Real; 2]>, thickness: Real) -> Sdf {
     Sdf::placed(
-        Primitive::RevolvedShell { polyline, half_thickness_m: thickness * 0.5 },
+        Primitive::RevolvedShell {
+            polyline,
+            half_thickness_m: thickness * 0.5,
+        },
         Iso3::translation(cx, cy, 0.0),
     )
 }
 
 /// A polygon in the local xy plane extruded to `thickness` along local z, placed at `c` with
 /// `rot` (local z = `rot * z`).
-pub fn slab(polygon: Vec<[Real; 2]>, thickness: Real, rounding: Real, c: Point3, rot: UnitQuat) -> Sdf {
+pub fn slab(
+    polygon: Vec<[Real; 2]>,
+    thickness: Real,
+    rounding: Real,
+    c: Point3,
+    rot: UnitQuat,
+) -> Sdf {
     let rounding = rounding.min(thickness * 0.49);
     Sdf::placed(
-        Primitive::Extruded { polygon, half_height_m: thickness * 0.5, rounding_m: rounding },
+        Primitive::Extruded {
+            polygon,
+            half_height_m: thickness * 0.5,
+            rounding_m: rounding,
+        },
         at(c, rot),
     )
 }
 
 /// Keeps the part of `s` on the side `normal · p <= offset`.
 pub fn clip(s: Sdf, normal: Vec3, offset: Real) -> Sdf {
-    Sdf::Intersect(vec![s, Sdf::prim(Primitive::HalfSpace { normal: normal.normalize(), offset_m: offset })])
+    Sdf::Intersect(vec![
+        s,
+        Sdf::prim(Primitive::HalfSpace {
+            normal: normal.normalize(),
+            offset_m: offset,
+        }),
+    ])
 }
 
 /// A chain of capsules through `pts` with radii `radii` (one per point), smooth-unioned: bent,
 /// tapering bodies (bananas, chilies).
 pub fn capsule_chain(pts: &[Point3], radii: &[Real], k: Real) -> Sdf {
-    assert_eq!(pts.len(), radii.len(), "capsule_chain needs one radius per point");
+    assert_eq!(
+        pts.len(),
+        radii.len(),
+        "capsule_chain needs one radius per point"
+    );
     let mut segs = Vec::new();
     for i in 0..pts.len() - 1 {
         // A capsule has one radius; taper by using the mean and many short segments.
@@ -133,7 +183,12 @@ pub fn smoothstep(a: Real, b: Real, x: Real) -> Real {
 pub fn rounded_rect(half_x: Real, half_y: Real, r: Real) -> Vec<[Real; 2]> {
     let r = r.min(half_x * 0.99).min(half_y * 0.99);
     let mut out = Vec::new();
-    let corners = [(half_x - r, half_y - r, 0.0), (-(half_x - r), half_y - r, 0.5), (-(half_x - r), -(half_y - r), 1.0), (half_x - r, -(half_y - r), 1.5)];
+    let corners = [
+        (half_x - r, half_y - r, 0.0),
+        (-(half_x - r), half_y - r, 0.5),
+        (-(half_x - r), -(half_y - r), 1.0),
+        (half_x - r, -(half_y - r), 1.5),
+    ];
     for (cx, cy, a0) in corners {
         for i in 0..=6 {
             let a = (a0 + 0.5 * i as Real / 6.0) * std::f64::consts::PI;

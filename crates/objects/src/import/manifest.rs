@@ -15,7 +15,9 @@
 //! labels: `face_parts` (one per face) or `vertex_parts` (one per vertex), indices into the
 //! category's parts; or OBJ groups named like the parts; or none (one neutral part `object`).
 
-use super::{GivenLabels, ImportConfig, ImportTarget, Units, assign_imported_size_classes, import_mesh_file};
+use super::{
+    GivenLabels, ImportConfig, ImportTarget, Units, assign_imported_size_classes, import_mesh_file,
+};
 use crate::asset::ObjectAsset;
 use crate::category::{Exposure, Functionality, builtin_categories};
 use crate::error::ObjectsError;
@@ -83,28 +85,48 @@ pub struct Manifest {
 /// Reads and checks a manifest (ids unique, categories known, label fields exclusive) without
 /// loading meshes.
 pub fn read_manifest(path: &Path) -> Result<Manifest, ObjectsError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ObjectsError::Io { path: path.to_path_buf(), source })?;
-    let m: Manifest = serde_json::from_str(&text).map_err(|e| ObjectsError::Manifest { path: path.to_path_buf(), reason: e.to_string() })?;
+    let text = std::fs::read_to_string(path).map_err(|source| ObjectsError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let m: Manifest = serde_json::from_str(&text).map_err(|e| ObjectsError::Manifest {
+        path: path.to_path_buf(),
+        reason: e.to_string(),
+    })?;
     if m.objects.is_empty() {
-        return Err(ObjectsError::EmptyManifest { path: path.to_path_buf() });
+        return Err(ObjectsError::EmptyManifest {
+            path: path.to_path_buf(),
+        });
     }
     let builtin = builtin_categories();
     for (i, c) in m.categories.iter().enumerate() {
         if builtin.iter().any(|b| b.name == c.name) {
             return Err(ObjectsError::Manifest {
                 path: path.to_path_buf(),
-                reason: format!("categories[{i}]: {:?} is a built-in category; use it without declaring it, or choose another name", c.name),
+                reason: format!(
+                    "categories[{i}]: {:?} is a built-in category; use it without declaring it, or choose another name",
+                    c.name
+                ),
             });
         }
         if c.parts.is_empty() {
-            return Err(ObjectsError::Manifest { path: path.to_path_buf(), reason: format!("categories[{i}] ({:?}) declares no parts", c.name) });
+            return Err(ObjectsError::Manifest {
+                path: path.to_path_buf(),
+                reason: format!("categories[{i}] ({:?}) declares no parts", c.name),
+            });
         }
     }
     for (i, o) in m.objects.iter().enumerate() {
         if let Some(first) = m.objects[..i].iter().position(|p| p.id == o.id) {
-            return Err(ObjectsError::DuplicateId { path: path.to_path_buf(), id: o.id.clone(), first, second: i });
+            return Err(ObjectsError::DuplicateId {
+                path: path.to_path_buf(),
+                id: o.id.clone(),
+                first,
+                second: i,
+            });
         }
-        let known = builtin.iter().any(|b| b.name == o.category) || m.categories.iter().any(|c| c.name == o.category);
+        let known = builtin.iter().any(|b| b.name == o.category)
+            || m.categories.iter().any(|c| c.name == o.category);
         if !known {
             let mut names: Vec<&str> = builtin.iter().map(|b| b.name).collect();
             names.extend(m.categories.iter().map(|c| c.name.as_str()));
@@ -127,19 +149,38 @@ pub fn read_manifest(path: &Path) -> Result<Manifest, ObjectsError> {
 
 /// Imports every object of the manifest at `manifest_path` (meshes relative to its folder);
 /// size classes are assigned per category among the imported objects.
-pub fn import_manifest(manifest_path: &Path, config: &ImportConfig, size_classes: &SizeClassConfig) -> Result<Vec<ObjectAsset>, ObjectsError> {
+pub fn import_manifest(
+    manifest_path: &Path,
+    config: &ImportConfig,
+    size_classes: &SizeClassConfig,
+) -> Result<Vec<ObjectAsset>, ObjectsError> {
     let m = read_manifest(manifest_path)?;
     let folder = manifest_path.parent().unwrap_or(Path::new("."));
     let builtin = builtin_categories();
     let mut out = Vec::with_capacity(m.objects.len());
     for o in &m.objects {
-        let (functionality, exposure, parts, frame) = match builtin.iter().find(|b| b.name == o.category) {
-            Some(b) => (b.functionality, b.exposure, b.parts.iter().map(PartInfo::from).collect(), b.canonical_frame.to_string()),
-            None => {
-                let c = m.categories.iter().find(|c| c.name == o.category).expect("read_manifest checked the category");
-                (c.functionality, c.exposure, c.parts.clone(), c.canonical_frame.clone())
-            }
-        };
+        let (functionality, exposure, parts, frame) =
+            match builtin.iter().find(|b| b.name == o.category) {
+                Some(b) => (
+                    b.functionality,
+                    b.exposure,
+                    b.parts.iter().map(PartInfo::from).collect(),
+                    b.canonical_frame.to_string(),
+                ),
+                None => {
+                    let c = m
+                        .categories
+                        .iter()
+                        .find(|c| c.name == o.category)
+                        .expect("read_manifest checked the category");
+                    (
+                        c.functionality,
+                        c.exposure,
+                        c.parts.clone(),
+                        c.canonical_frame.clone(),
+                    )
+                }
+            };
         let target = ImportTarget {
             id: o.id.clone(),
             category: o.category.clone(),
@@ -157,7 +198,12 @@ pub fn import_manifest(manifest_path: &Path, config: &ImportConfig, size_classes
             (_, Some(v)) => Some(GivenLabels::PerVertex(v.clone())),
             _ => None,
         };
-        out.push(import_mesh_file(&folder.join(&o.mesh), &target, labels.as_ref(), config)?);
+        out.push(import_mesh_file(
+            &folder.join(&o.mesh),
+            &target,
+            labels.as_ref(),
+            config,
+        )?);
     }
     assign_imported_size_classes(&mut out, size_classes);
     Ok(out)

@@ -70,7 +70,12 @@ pub struct ImportConfig {
 
 impl Default for ImportConfig {
     fn default() -> Self {
-        ImportConfig { repair_cells_per_diagonal: 120.0, min_repair_cell_m: 0.0015, max_repair_cell_m: 0.004, weld_tolerance_m: 1e-6 }
+        ImportConfig {
+            repair_cells_per_diagonal: 120.0,
+            min_repair_cell_m: 0.0015,
+            max_repair_cell_m: 0.004,
+            weld_tolerance_m: 1e-6,
+        }
     }
 }
 
@@ -111,7 +116,12 @@ pub enum GivenLabels {
 
 /// The single part of an unlabelled import.
 pub fn whole_object_part() -> PartInfo {
-    PartInfo { name: "object".into(), role: PartRole::Neutral, affords: vec![], colour_rgb: [160, 160, 160] }
+    PartInfo {
+        name: "object".into(),
+        role: PartRole::Neutral,
+        affords: vec![],
+        colour_rgb: [160, 160, 160],
+    }
 }
 
 fn diag(mesh: &Mesh) -> Real {
@@ -119,7 +129,12 @@ fn diag(mesh: &Mesh) -> Real {
 }
 
 /// Decides the metres-per-file-unit scale. `repairs` gets a line when it was detected.
-fn resolve_scale(path: &Path, mesh: &Mesh, target: &ImportTarget, repairs: &mut Vec<String>) -> Result<Real, ObjectsError> {
+fn resolve_scale(
+    path: &Path,
+    mesh: &Mesh,
+    target: &ImportTarget,
+    repairs: &mut Vec<String>,
+) -> Result<Real, ObjectsError> {
     if let Some(s) = target.units.scale() {
         if s != 1.0 {
             repairs.push(format!("scaled by {s} (units given as {:?})", target.units));
@@ -128,11 +143,20 @@ fn resolve_scale(path: &Path, mesh: &Mesh, target: &ImportTarget, repairs: &mut 
     }
     let d = diag(mesh);
     if let Some(expected) = target.expected_bbox_diagonal_m {
-        let candidates = [(1.0, "metres"), (0.01, "centimetres"), (0.001, "millimetres")];
+        let candidates = [
+            (1.0, "metres"),
+            (0.01, "centimetres"),
+            (0.001, "millimetres"),
+        ];
         let (s, name) = candidates
             .iter()
             .copied()
-            .min_by(|a, b| (d * a.0 / expected).ln().abs().total_cmp(&(d * b.0 / expected).ln().abs()))
+            .min_by(|a, b| {
+                (d * a.0 / expected)
+                    .ln()
+                    .abs()
+                    .total_cmp(&(d * b.0 / expected).ln().abs())
+            })
             .expect("three candidates");
         let ratio = d * s / expected;
         if !(0.67..=1.5).contains(&ratio) {
@@ -145,21 +169,32 @@ fn resolve_scale(path: &Path, mesh: &Mesh, target: &ImportTarget, repairs: &mut 
             });
         }
         if s != 1.0 {
-            repairs.push(format!("file units detected as {name} (matched to the listed dimensions); scaled by {s}"));
+            repairs.push(format!(
+                "file units detected as {name} (matched to the listed dimensions); scaled by {s}"
+            ));
         }
         return Ok(s);
     }
     if (0.01..=3.0).contains(&d) {
         Ok(1.0)
     } else if (10.0..=3000.0).contains(&d) {
-        repairs.push(format!("file units detected as millimetres (bounding diagonal {d:.1}); scaled by 0.001"));
+        repairs.push(format!(
+            "file units detected as millimetres (bounding diagonal {d:.1}); scaled by 0.001"
+        ));
         Ok(0.001)
     } else {
-        Err(ObjectsError::AmbiguousUnits { path: path.to_path_buf(), diagonal: d })
+        Err(ObjectsError::AmbiguousUnits {
+            path: path.to_path_buf(),
+            diagonal: d,
+        })
     }
 }
 
-fn up_rotation(path: &Path, id: &str, axis: &str) -> Result<Option<odg_core::math::UnitQuat>, ObjectsError> {
+fn up_rotation(
+    path: &Path,
+    id: &str,
+    axis: &str,
+) -> Result<Option<odg_core::math::UnitQuat>, ObjectsError> {
     let v = match axis.trim().to_ascii_lowercase().as_str() {
         "z" | "+z" => return Ok(None),
         "x" | "+x" => Vec3::x(),
@@ -170,7 +205,9 @@ fn up_rotation(path: &Path, id: &str, axis: &str) -> Result<Option<odg_core::mat
         other => {
             return Err(ObjectsError::Manifest {
                 path: path.to_path_buf(),
-                reason: format!("object {id:?}: up axis {other:?} is not one of x, y, z, -x, -y, -z"),
+                reason: format!(
+                    "object {id:?}: up axis {other:?} is not one of x, y, z, -x, -y, -z"
+                ),
             });
         }
     };
@@ -178,17 +215,37 @@ fn up_rotation(path: &Path, id: &str, axis: &str) -> Result<Option<odg_core::mat
 }
 
 /// Labels per face from the given labels (checked against the mesh and the part count).
-fn face_labels(path: &Path, id: &str, mesh: &Mesh, labels: &GivenLabels, num_parts: usize) -> Result<Vec<u16>, ObjectsError> {
-    let bad = |reason: String| ObjectsError::InconsistentLabels { path: path.to_path_buf(), id: id.to_string(), reason };
+fn face_labels(
+    path: &Path,
+    id: &str,
+    mesh: &Mesh,
+    labels: &GivenLabels,
+    num_parts: usize,
+) -> Result<Vec<u16>, ObjectsError> {
+    let bad = |reason: String| ObjectsError::InconsistentLabels {
+        path: path.to_path_buf(),
+        id: id.to_string(),
+        reason,
+    };
     let (list, what, expected) = match labels {
         GivenLabels::PerFace(l) => (l, "face", mesh.faces.len()),
         GivenLabels::PerVertex(l) => (l, "vertex", mesh.vertices.len()),
     };
     if list.len() != expected {
-        return Err(bad(format!("{} {what} labels for a mesh with {expected} {what}s; expected one per {what}", list.len())));
+        return Err(bad(format!(
+            "{} {what} labels for a mesh with {expected} {what}s; expected one per {what}",
+            list.len()
+        )));
     }
-    if let Some((i, &p)) = list.iter().enumerate().find(|(_, p)| **p as usize >= num_parts) {
-        return Err(bad(format!("{what} {i} has part {p}, but the category has {num_parts} parts (0..{})", num_parts.saturating_sub(1))));
+    if let Some((i, &p)) = list
+        .iter()
+        .enumerate()
+        .find(|(_, p)| **p as usize >= num_parts)
+    {
+        return Err(bad(format!(
+            "{what} {i} has part {p}, but the category has {num_parts} parts (0..{})",
+            num_parts.saturating_sub(1)
+        )));
     }
     Ok(match labels {
         GivenLabels::PerFace(l) => l.clone(),
@@ -197,7 +254,13 @@ fn face_labels(path: &Path, id: &str, mesh: &Mesh, labels: &GivenLabels, num_par
             .iter()
             .map(|f| {
                 let c = f.map(|v| l[v as usize]);
-                if c[1] == c[2] { c[1] } else if c[0] == c[1] || c[0] == c[2] { c[0] } else { *c.iter().min().expect("three corners") }
+                if c[1] == c[2] {
+                    c[1]
+                } else if c[0] == c[1] || c[0] == c[2] {
+                    c[0]
+                } else {
+                    *c.iter().min().expect("three corners")
+                }
             })
             .collect(),
     })
@@ -206,8 +269,16 @@ fn face_labels(path: &Path, id: &str, mesh: &Mesh, labels: &GivenLabels, num_par
 /// Imports one mesh file as `target`, with optional part labels (indices into
 /// `target.parts`). OBJ groups named like the target's parts are used when no labels are
 /// given.
-pub fn import_mesh_file(path: &Path, target: &ImportTarget, labels: Option<&GivenLabels>, config: &ImportConfig) -> Result<ObjectAsset, ObjectsError> {
-    let loaded = odg_geom::io::load_mesh_with_parts(path).map_err(|e| ObjectsError::MeshLoad { path: path.to_path_buf(), reason: e.to_string() })?;
+pub fn import_mesh_file(
+    path: &Path,
+    target: &ImportTarget,
+    labels: Option<&GivenLabels>,
+    config: &ImportConfig,
+) -> Result<ObjectAsset, ObjectsError> {
+    let loaded = odg_geom::io::load_mesh_with_parts(path).map_err(|e| ObjectsError::MeshLoad {
+        path: path.to_path_buf(),
+        reason: e.to_string(),
+    })?;
     let mut repairs = Vec::new();
     let mut parts = target.parts.clone();
     let mut labels_per_face: Vec<u16> = match (labels, &loaded.parts) {
@@ -226,15 +297,23 @@ pub fn import_mesh_file(path: &Path, target: &ImportTarget, labels: Option<&Give
                 .names
                 .iter()
                 .map(|g| {
-                    parts.iter().position(|p| &p.name == g).map(|i| i as u16).ok_or_else(|| ObjectsError::InconsistentLabels {
-                        path: path.to_path_buf(),
-                        id: target.id.clone(),
-                        reason: format!(
-                            "OBJ group {g:?} names no part of category {} (parts: {})",
-                            target.category,
-                            parts.iter().map(|p| p.name.as_str()).collect::<Vec<_>>().join(", ")
-                        ),
-                    })
+                    parts
+                        .iter()
+                        .position(|p| &p.name == g)
+                        .map(|i| i as u16)
+                        .ok_or_else(|| ObjectsError::InconsistentLabels {
+                            path: path.to_path_buf(),
+                            id: target.id.clone(),
+                            reason: format!(
+                                "OBJ group {g:?} names no part of category {} (parts: {})",
+                                target.category,
+                                parts
+                                    .iter()
+                                    .map(|p| p.name.as_str())
+                                    .collect::<Vec<_>>()
+                                    .join(", ")
+                            ),
+                        })
                 })
                 .collect();
             let map = map?;
@@ -265,11 +344,19 @@ pub fn import_mesh_file(path: &Path, target: &ImportTarget, labels: Option<&Give
     let centre = (lo.coords + hi.coords) * 0.5;
     if centre.norm() > 1e-9 {
         mesh = mesh.map_vertices(|p| p - centre);
-        repairs.push(format!("recentred: moved by ({:.4}, {:.4}, {:.4}) m", -centre.x, -centre.y, -centre.z));
+        repairs.push(format!(
+            "recentred: moved by ({:.4}, {:.4}, {:.4}) m",
+            -centre.x, -centre.y, -centre.z
+        ));
     }
     // Solid check, then the cheapest fix that works.
-    let welded = odg_geom::validate::weld_vertices(&mesh, config.weld_tolerance_m)
-        .map_err(|e| ObjectsError::MeshLoad { path: path.to_path_buf(), reason: e.to_string() })?;
+    let welded =
+        odg_geom::validate::weld_vertices(&mesh, config.weld_tolerance_m).map_err(|e| {
+            ObjectsError::MeshLoad {
+                path: path.to_path_buf(),
+                reason: e.to_string(),
+            }
+        })?;
     if welded.merged_vertices > 0 || welded.removed_faces > 0 {
         // Welding drops collapsed faces: drop their labels too.
         // Welding keeps the face order and drops collapsed faces: walk both lists, matching a
@@ -283,7 +370,10 @@ pub fn import_mesh_file(path: &Path, target: &ImportTarget, labels: Option<&Give
             }
             let w = welded.mesh.faces[j];
             let same = (0..3).all(|k| {
-                (Point3::from(welded.mesh.vertices[w[k] as usize]) - Point3::from(mesh.vertices[tri[k] as usize])).norm() <= tol * 1.0001
+                (Point3::from(welded.mesh.vertices[w[k] as usize])
+                    - Point3::from(mesh.vertices[tri[k] as usize]))
+                .norm()
+                    <= tol * 1.0001
             });
             if same {
                 keep_labels.push(labels_per_face[f]);
@@ -293,11 +383,18 @@ pub fn import_mesh_file(path: &Path, target: &ImportTarget, labels: Option<&Give
         if keep_labels.len() != welded.mesh.faces.len() {
             return Err(ObjectsError::Unrepairable {
                 path: path.to_path_buf(),
-                reason: format!("welding at {tol} m left {} faces, of which only {} could be matched to their labels", welded.mesh.faces.len(), keep_labels.len()),
+                reason: format!(
+                    "welding at {tol} m left {} faces, of which only {} could be matched to their labels",
+                    welded.mesh.faces.len(),
+                    keep_labels.len()
+                ),
             });
         }
         labels_per_face = keep_labels;
-        repairs.push(format!("welded {} vertices closer than {} m, removed {} collapsed faces", welded.merged_vertices, tol, welded.removed_faces));
+        repairs.push(format!(
+            "welded {} vertices closer than {} m, removed {} collapsed faces",
+            welded.merged_vertices, tol, welded.removed_faces
+        ));
         mesh = welded.mesh;
     }
     let report = odg_geom::validate(&mesh);
@@ -309,10 +406,19 @@ pub fn import_mesh_file(path: &Path, target: &ImportTarget, labels: Option<&Give
         odg_geom::validate::flip_faces(&mesh)
     } else {
         let d = diag(&mesh);
-        let cell = (d / config.repair_cells_per_diagonal).clamp(config.min_repair_cell_m, config.max_repair_cell_m);
-        let r = repair::remesh_watertight(&mesh, cell).map_err(|reason| ObjectsError::Unrepairable { path: path.to_path_buf(), reason })?;
+        let cell = (d / config.repair_cells_per_diagonal)
+            .clamp(config.min_repair_cell_m, config.max_repair_cell_m);
+        let r = repair::remesh_watertight(&mesh, cell).map_err(|reason| {
+            ObjectsError::Unrepairable {
+                path: path.to_path_buf(),
+                reason,
+            }
+        })?;
         let (olo, ohi) = mesh.aabb().expect("mesh has vertices");
-        let (nlo, nhi) = r.mesh.aabb().ok_or_else(|| ObjectsError::Unrepairable { path: path.to_path_buf(), reason: "the re-meshed solid is empty".into() })?;
+        let (nlo, nhi) = r.mesh.aabb().ok_or_else(|| ObjectsError::Unrepairable {
+            path: path.to_path_buf(),
+            reason: "the re-meshed solid is empty".into(),
+        })?;
         for k in 0..3 {
             let (oe, ne) = (ohi[k] - olo[k], nhi[k] - nlo[k]);
             if ne < 0.8 * oe - 2.0 * cell {
@@ -336,7 +442,11 @@ pub fn import_mesh_file(path: &Path, target: &ImportTarget, labels: Option<&Give
             r.mesh.faces.len(),
             if r.dropped_components > 0 { format!(", {} debris components dropped", r.dropped_components) } else { String::new() }
         ));
-        labels_per_face = r.source_face.iter().map(|&f| labels_per_face[f as usize]).collect();
+        labels_per_face = r
+            .source_face
+            .iter()
+            .map(|&f| labels_per_face[f as usize])
+            .collect();
         r.mesh
     };
     // The frame stays centred after repair.
@@ -359,17 +469,25 @@ pub fn import_mesh_file(path: &Path, target: &ImportTarget, labels: Option<&Give
         canonical_frame: target.canonical_frame.clone(),
         size_class: None,
         split: target.split,
-        source: AssetSource::Imported { path: path.display().to_string(), repairs },
+        source: AssetSource::Imported {
+            path: path.display().to_string(),
+            repairs,
+        },
     })
 }
 
 /// Assigns size classes to imported assets per category by the paper's rule.
-pub fn assign_imported_size_classes(assets: &mut [ObjectAsset], config: &crate::size_class::SizeClassConfig) {
+pub fn assign_imported_size_classes(
+    assets: &mut [ObjectAsset],
+    config: &crate::size_class::SizeClassConfig,
+) {
     let mut cats: Vec<String> = assets.iter().map(|a| a.category.clone()).collect();
     cats.sort();
     cats.dedup();
     for c in cats {
-        let idx: Vec<usize> = (0..assets.len()).filter(|&i| assets[i].category == c).collect();
+        let idx: Vec<usize> = (0..assets.len())
+            .filter(|&i| assets[i].category == c)
+            .collect();
         let d: Vec<Real> = idx.iter().map(|&i| assets[i].max_diagonal_m).collect();
         let a = crate::size_class::assign_size_classes(&d, config);
         for (k, &i) in idx.iter().enumerate() {

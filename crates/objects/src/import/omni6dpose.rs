@@ -104,37 +104,66 @@ pub struct ObjMeta {
 /// Reads and checks `Meta/obj_meta.json` under `root`.
 pub fn read_obj_meta(root: &Path) -> Result<ObjMeta, ObjectsError> {
     let path = root.join("Meta/obj_meta.json");
-    let text = std::fs::read_to_string(&path).map_err(|source| ObjectsError::Io { path: path.clone(), source })?;
-    let meta: ObjMeta = serde_json::from_str(&text).map_err(|e| ObjectsError::Manifest { path: path.clone(), reason: e.to_string() })?;
+    let text = std::fs::read_to_string(&path).map_err(|source| ObjectsError::Io {
+        path: path.clone(),
+        source,
+    })?;
+    let meta: ObjMeta = serde_json::from_str(&text).map_err(|e| ObjectsError::Manifest {
+        path: path.clone(),
+        reason: e.to_string(),
+    })?;
     if meta.instance_dict.0.is_empty() {
         return Err(ObjectsError::EmptyManifest { path });
     }
     for (i, (key, inst)) in meta.instance_dict.0.iter().enumerate() {
         if let Some(first) = meta.instance_dict.0[..i].iter().position(|(k, _)| k == key) {
-            return Err(ObjectsError::DuplicateId { path, id: key.clone(), first, second: i });
+            return Err(ObjectsError::DuplicateId {
+                path,
+                id: key.clone(),
+                first,
+                second: i,
+            });
         }
         if &inst.object_id != key {
             return Err(ObjectsError::Manifest {
                 path,
-                reason: format!("instance_dict key {key:?} holds object_id {:?}; they must match", inst.object_id),
+                reason: format!(
+                    "instance_dict key {key:?} holds object_id {:?}; they must match",
+                    inst.object_id
+                ),
             });
         }
         if !meta.class_list.iter().any(|c| c.name == inst.class_name) {
             return Err(ObjectsError::UnknownCategory {
                 name: inst.class_name.clone(),
                 context: Some(format!("{} instance {key:?}", path.display())),
-                known: meta.class_list.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", "),
+                known: meta
+                    .class_list
+                    .iter()
+                    .map(|c| c.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
             });
         }
         if inst.dimensions.iter().any(|d| !(d.is_finite() && *d > 0.0)) {
-            return Err(ObjectsError::Manifest { path, reason: format!("instance {key:?}: dimensions {:?} must be three positive numbers", inst.dimensions) });
+            return Err(ObjectsError::Manifest {
+                path,
+                reason: format!(
+                    "instance {key:?}: dimensions {:?} must be three positive numbers",
+                    inst.dimensions
+                ),
+            });
         }
     }
     Ok(meta)
 }
 
 /// Imports every instance of the Omni6DPose tree at `root`.
-pub fn import_omni6dpose(root: &Path, config: &ImportConfig, size_classes: &SizeClassConfig) -> Result<Vec<ObjectAsset>, ObjectsError> {
+pub fn import_omni6dpose(
+    root: &Path,
+    config: &ImportConfig,
+    size_classes: &SizeClassConfig,
+) -> Result<Vec<ObjectAsset>, ObjectsError> {
     let meta = read_obj_meta(root)?;
     let mut out = Vec::new();
     for (key, inst) in &meta.instance_dict.0 {
@@ -142,7 +171,10 @@ pub fn import_omni6dpose(root: &Path, config: &ImportConfig, size_classes: &Size
         if !mesh_path.is_file() {
             return Err(ObjectsError::MeshLoad {
                 path: mesh_path,
-                reason: format!("instance {key:?} has no mesh at the layout's path (obj_path lists {:?})", inst.obj_path),
+                reason: format!(
+                    "instance {key:?} has no mesh at the layout's path (obj_path lists {:?})",
+                    inst.obj_path
+                ),
             });
         }
         let norm = inst.dimensions.iter().map(|d| d * d).sum::<f64>().sqrt();
@@ -153,11 +185,18 @@ pub fn import_omni6dpose(root: &Path, config: &ImportConfig, size_classes: &Size
             Some("test") => Some(Split::Test),
             _ => None,
         };
-        let up_axis = inst.tag.up_axis.as_ref().filter(|a| a.len() == 1).map(|a| a[0].clone());
+        let up_axis = inst
+            .tag
+            .up_axis
+            .as_ref()
+            .filter(|a| a.len() == 1)
+            .map(|a| a[0].clone());
         let target = ImportTarget {
             id: key.clone(),
             category: inst.class_name.clone(),
-            functionality: builtin.map(|b| b.functionality).unwrap_or(Functionality::NonFunctional),
+            functionality: builtin
+                .map(|b| b.functionality)
+                .unwrap_or(Functionality::NonFunctional),
             exposure: builtin.map(|b| b.exposure).unwrap_or(Exposure::Seen),
             parts: vec![],
             canonical_frame: "Omni6DPose category frame, turned z up and centred".into(),

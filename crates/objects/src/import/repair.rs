@@ -81,11 +81,18 @@ pub fn remesh_watertight(mesh: &Mesh, cell_m: Real) -> Result<Remeshed, String> 
     let n: [usize; 3] = std::array::from_fn(|k| ((hi[k] - lo[k]) / h).ceil() as usize + 8);
     let total = n[0] * n[1] * n[2];
     if total > crate::mesher::MAX_GRID_POINTS {
-        return Err(format!("repair grid {}x{}x{} is too large; use a larger cell", n[0], n[1], n[2]));
+        return Err(format!(
+            "repair grid {}x{}x{} is too large; use a larger cell",
+            n[0], n[1], n[2]
+        ));
     }
     let idx = |i: usize, j: usize, k: usize| (k * n[1] + j) * n[0] + i;
     let gpos = |i: usize, j: usize, k: usize| {
-        Point3::new(origin.x + i as Real * h, origin.y + j as Real * h, origin.z + k as Real * h)
+        Point3::new(
+            origin.x + i as Real * h,
+            origin.y + j as Real * h,
+            origin.z + k as Real * h,
+        )
     };
     let band = 2.5 * h;
     let mut dist = vec![Real::INFINITY; total];
@@ -94,8 +101,12 @@ pub fn remesh_watertight(mesh: &Mesh, cell_m: Real) -> Result<Remeshed, String> 
         let [a, b, c] = mesh.triangle(f);
         let tlo = a.coords.inf(&b.coords).inf(&c.coords) - Vec3::repeat(band);
         let thi = a.coords.sup(&b.coords).sup(&c.coords) + Vec3::repeat(band);
-        let r0: [usize; 3] = std::array::from_fn(|k| (((tlo[k] - origin[k]) / h).floor().max(0.0) as usize).min(n[k] - 1));
-        let r1: [usize; 3] = std::array::from_fn(|k| (((thi[k] - origin[k]) / h).ceil().max(0.0) as usize).min(n[k] - 1));
+        let r0: [usize; 3] = std::array::from_fn(|k| {
+            (((tlo[k] - origin[k]) / h).floor().max(0.0) as usize).min(n[k] - 1)
+        });
+        let r1: [usize; 3] = std::array::from_fn(|k| {
+            (((thi[k] - origin[k]) / h).ceil().max(0.0) as usize).min(n[k] - 1)
+        });
         for k in r0[2]..=r1[2] {
             for j in r0[1]..=r1[1] {
                 for i in r0[0]..=r1[0] {
@@ -119,9 +130,15 @@ pub fn remesh_watertight(mesh: &Mesh, cell_m: Real) -> Result<Remeshed, String> 
             let [a, b, c] = mesh.triangle(f);
             let tri = [a, b, c];
             let bmin = tri.iter().map(|q| q[b_ax]).fold(Real::INFINITY, Real::min);
-            let bmax = tri.iter().map(|q| q[b_ax]).fold(Real::NEG_INFINITY, Real::max);
+            let bmax = tri
+                .iter()
+                .map(|q| q[b_ax])
+                .fold(Real::NEG_INFINITY, Real::max);
             let cmin = tri.iter().map(|q| q[c_ax]).fold(Real::INFINITY, Real::min);
-            let cmax = tri.iter().map(|q| q[c_ax]).fold(Real::NEG_INFINITY, Real::max);
+            let cmax = tri
+                .iter()
+                .map(|q| q[c_ax])
+                .fold(Real::NEG_INFINITY, Real::max);
             let jb0 = ((bmin - origin[b_ax]) / h).ceil().max(0.0) as usize;
             let jb1 = (((bmax - origin[b_ax]) / h).floor().max(-1.0) + 1.0) as usize;
             let jc0 = ((cmin - origin[c_ax]) / h).ceil().max(0.0) as usize;
@@ -130,7 +147,9 @@ pub fn remesh_watertight(mesh: &Mesh, cell_m: Real) -> Result<Remeshed, String> 
                 for jb in jb0..jb1.min(n[b_ax]) {
                     let (pb, pc) = (origin[b_ax] + jb as Real * h, origin[c_ax] + jc as Real * h);
                     // 2-D barycentric test in the (b, c) projection.
-                    let w = |p: &Point3, q: &Point3| (q[b_ax] - p[b_ax]) * (pc - p[c_ax]) - (q[c_ax] - p[c_ax]) * (pb - p[b_ax]);
+                    let w = |p: &Point3, q: &Point3| {
+                        (q[b_ax] - p[b_ax]) * (pc - p[c_ax]) - (q[c_ax] - p[c_ax]) * (pb - p[b_ax])
+                    };
                     let (w0, w1, w2) = (w(&a, &b), w(&b, &c), w(&c, &a));
                     if !((w0 > 0.0 && w1 > 0.0 && w2 > 0.0) || (w0 < 0.0 && w1 < 0.0 && w2 < 0.0)) {
                         continue;
@@ -184,12 +203,18 @@ pub fn remesh_watertight(mesh: &Mesh, cell_m: Real) -> Result<Remeshed, String> 
         .map(|(f, _)| {
             let [a, b, c] = surface.triangle(f);
             let centre = (a.coords + b.coords + c.coords) / 3.0;
-            let g: [usize; 3] = std::array::from_fn(|k| (((centre[k] - origin[k]) / h).round().max(0.0) as usize).min(n[k] - 1));
+            let g: [usize; 3] = std::array::from_fn(|k| {
+                (((centre[k] - origin[k]) / h).round().max(0.0) as usize).min(n[k] - 1)
+            });
             let s = nearest[idx(g[0], g[1], g[2])];
             if s == u32::MAX { 0 } else { s }
         })
         .collect();
-    Ok(Remeshed { mesh: surface, source_face, dropped_components: dropped })
+    Ok(Remeshed {
+        mesh: surface,
+        source_face,
+        dropped_components: dropped,
+    })
 }
 
 /// Removes face-connected components whose volume is below `fraction` of the largest one's.
@@ -207,11 +232,16 @@ fn drop_debris(mesh: &Mesh, fraction: Real) -> (Mesh, usize) {
         })
         .collect();
     let largest = vol.iter().cloned().fold(0.0, Real::max);
-    let keep: Vec<usize> = (0..comps.len()).filter(|&i| vol[i] >= fraction * largest).collect();
+    let keep: Vec<usize> = (0..comps.len())
+        .filter(|&i| vol[i] >= fraction * largest)
+        .collect();
     if keep.len() == comps.len() {
         return (mesh.clone(), 0);
     }
-    let mut faces: Vec<usize> = keep.iter().flat_map(|&i| comps[i].iter().copied()).collect();
+    let mut faces: Vec<usize> = keep
+        .iter()
+        .flat_map(|&i| comps[i].iter().copied())
+        .collect();
     faces.sort_unstable();
     let mut remap = vec![u32::MAX; mesh.vertices.len()];
     let mut out = Mesh::default();
@@ -234,7 +264,10 @@ mod tests {
     use crate::validate::check_closed_manifold;
 
     fn cube_with_missing_face() -> Mesh {
-        let m = odg_geom::primitives::box_mesh(Point3::new(-0.03, -0.02, -0.01), Point3::new(0.03, 0.02, 0.01));
+        let m = odg_geom::primitives::box_mesh(
+            Point3::new(-0.03, -0.02, -0.01),
+            Point3::new(0.03, 0.02, 0.01),
+        );
         let mut m = m;
         m.faces.remove(0);
         m
@@ -242,9 +275,21 @@ mod tests {
 
     #[test]
     fn closest_point_on_triangle_regions() {
-        let (a, b, c) = (Point3::new(0.0, 0.0, 0.0), Point3::new(1.0, 0.0, 0.0), Point3::new(0.0, 1.0, 0.0));
-        assert_eq!(closest_point_triangle(&Point3::new(0.2, 0.2, 1.0), &a, &b, &c), Point3::new(0.2, 0.2, 0.0));
-        assert_eq!(closest_point_triangle(&Point3::new(-1.0, -1.0, 0.0), &a, &b, &c), a);
+        let (a, b, c) = (
+            Point3::new(0.0, 0.0, 0.0),
+            Point3::new(1.0, 0.0, 0.0),
+            Point3::new(0.0, 1.0, 0.0),
+        );
+        assert!(
+            (closest_point_triangle(&Point3::new(0.2, 0.2, 1.0), &a, &b, &c)
+                - Point3::new(0.2, 0.2, 0.0))
+            .norm()
+                < 1e-12
+        );
+        assert_eq!(
+            closest_point_triangle(&Point3::new(-1.0, -1.0, 0.0), &a, &b, &c),
+            a
+        );
         let e = closest_point_triangle(&Point3::new(1.0, 1.0, 0.0), &a, &b, &c);
         assert!((e - Point3::new(0.5, 0.5, 0.0)).norm() < 1e-12);
     }
@@ -252,19 +297,30 @@ mod tests {
     #[test]
     fn box_with_a_hole_becomes_a_closed_solid_of_the_same_size() {
         let open = cube_with_missing_face();
-        assert!(check_closed_manifold(&open).is_err(), "the input really is open");
+        assert!(
+            check_closed_manifold(&open).is_err(),
+            "the input really is open"
+        );
         let r = remesh_watertight(&open, 0.002).unwrap();
         check_closed_manifold(&r.mesh).unwrap();
         let vol = r.mesh.signed_volume();
         let exact = 0.06 * 0.04 * 0.02;
-        assert!((vol - exact).abs() / exact < 0.08, "volume {vol} vs {exact}");
+        assert!(
+            (vol - exact).abs() / exact < 0.08,
+            "volume {vol} vs {exact}"
+        );
         assert_eq!(r.source_face.len(), r.mesh.faces.len());
     }
 
     #[test]
     fn a_flat_sheet_has_no_inside() {
         let sheet = Mesh {
-            vertices: vec![[0.0, 0.0, 0.0], [0.1, 0.0, 0.0], [0.1, 0.1, 0.0], [0.0, 0.1, 0.0]],
+            vertices: vec![
+                [0.0, 0.0, 0.0],
+                [0.1, 0.0, 0.0],
+                [0.1, 0.1, 0.0],
+                [0.0, 0.1, 0.0],
+            ],
             faces: vec![[0, 1, 2], [0, 2, 3]],
         };
         assert!(remesh_watertight(&sheet, 0.005).is_err());

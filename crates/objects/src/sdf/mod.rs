@@ -21,19 +21,29 @@ use odg_core::math::{Iso3, Point3, Real, Vec3};
 #[derive(Clone, Debug, PartialEq)]
 pub enum Sdf {
     /// A primitive placed by `object_from_local` (a rigid transform into the object frame).
-    Prim { prim: Primitive, object_from_local: Iso3 },
+    Prim {
+        prim: Primitive,
+        object_from_local: Iso3,
+    },
     /// Sharp union (minimum).
     Union(Vec<Sdf>),
     /// Smooth union with blend radius `k_m` (metres); `k_m = 0` is the sharp union.
     SmoothUnion { children: Vec<Sdf>, k_m: Real },
     /// `base` minus `cut`, smooth with blend radius `k_m` (0 = sharp).
-    Subtract { base: Box<Sdf>, cut: Box<Sdf>, k_m: Real },
+    Subtract {
+        base: Box<Sdf>,
+        cut: Box<Sdf>,
+        k_m: Real,
+    },
     /// Sharp intersection (maximum).
     Intersect(Vec<Sdf>),
     /// A labelled sub-tree: surface near it gets part index `part`.
     Part { part: u16, body: Box<Sdf> },
     /// A sub-tree moved rigidly by `object_from_local`.
-    Transformed { object_from_local: Iso3, body: Box<Sdf> },
+    Transformed {
+        object_from_local: Iso3,
+        body: Box<Sdf>,
+    },
 }
 
 /// Polynomial smooth minimum (Quilez); equals `min(a, b)` when `|a - b| >= k`.
@@ -48,17 +58,26 @@ pub fn smooth_min(a: Real, b: Real, k: Real) -> Real {
 impl Sdf {
     /// A primitive at the identity pose.
     pub fn prim(prim: Primitive) -> Sdf {
-        Sdf::Prim { prim, object_from_local: Iso3::identity() }
+        Sdf::Prim {
+            prim,
+            object_from_local: Iso3::identity(),
+        }
     }
 
     /// A primitive placed by `object_from_local`.
     pub fn placed(prim: Primitive, object_from_local: Iso3) -> Sdf {
-        Sdf::Prim { prim, object_from_local }
+        Sdf::Prim {
+            prim,
+            object_from_local,
+        }
     }
 
     /// Wraps `self` as part `part`.
     pub fn part(self, part: u16) -> Sdf {
-        Sdf::Part { part, body: Box::new(self) }
+        Sdf::Part {
+            part,
+            body: Box::new(self),
+        }
     }
 
     /// Smooth union of `children` with blend radius `k_m`.
@@ -68,31 +87,47 @@ impl Sdf {
 
     /// `self` minus `cut` with blend radius `k_m`.
     pub fn minus(self, cut: Sdf, k_m: Real) -> Sdf {
-        Sdf::Subtract { base: Box::new(self), cut: Box::new(cut), k_m }
+        Sdf::Subtract {
+            base: Box::new(self),
+            cut: Box::new(cut),
+            k_m,
+        }
     }
 
     /// Signed distance at `p_in_object` (metres, negative inside).
     pub fn distance(&self, p_in_object: &Point3) -> Real {
         match self {
-            Sdf::Prim { prim, object_from_local } => {
-                prim.distance(&object_from_local.inverse_transform_point(p_in_object))
-            }
-            Sdf::Union(c) => c.iter().map(|s| s.distance(p_in_object)).fold(Real::INFINITY, Real::min),
+            Sdf::Prim {
+                prim,
+                object_from_local,
+            } => prim.distance(&object_from_local.inverse_transform_point(p_in_object)),
+            Sdf::Union(c) => c
+                .iter()
+                .map(|s| s.distance(p_in_object))
+                .fold(Real::INFINITY, Real::min),
             Sdf::SmoothUnion { children, k_m } => {
                 let mut it = children.iter();
-                let Some(first) = it.next() else { return Real::INFINITY };
-                it.fold(first.distance(p_in_object), |acc, s| smooth_min(acc, s.distance(p_in_object), *k_m))
+                let Some(first) = it.next() else {
+                    return Real::INFINITY;
+                };
+                it.fold(first.distance(p_in_object), |acc, s| {
+                    smooth_min(acc, s.distance(p_in_object), *k_m)
+                })
             }
             Sdf::Subtract { base, cut, k_m } => {
                 let a = base.distance(p_in_object);
                 let b = cut.distance(p_in_object);
                 -smooth_min(-a, b, *k_m)
             }
-            Sdf::Intersect(c) => c.iter().map(|s| s.distance(p_in_object)).fold(Real::NEG_INFINITY, Real::max),
+            Sdf::Intersect(c) => c
+                .iter()
+                .map(|s| s.distance(p_in_object))
+                .fold(Real::NEG_INFINITY, Real::max),
             Sdf::Part { body, .. } => body.distance(p_in_object),
-            Sdf::Transformed { object_from_local, body } => {
-                body.distance(&object_from_local.inverse_transform_point(p_in_object))
-            }
+            Sdf::Transformed {
+                object_from_local,
+                body,
+            } => body.distance(&object_from_local.inverse_transform_point(p_in_object)),
         }
     }
 
@@ -103,17 +138,27 @@ impl Sdf {
     /// maximum diagonal without meshing.
     pub fn support(&self, u: &Vec3) -> Real {
         match self {
-            Sdf::Prim { prim, object_from_local } => {
+            Sdf::Prim {
+                prim,
+                object_from_local,
+            } => {
                 let u_local = object_from_local.rotation.inverse_transform_vector(u);
                 prim.support(&u_local) + object_from_local.translation.vector.dot(u)
             }
-            Sdf::Union(c) | Sdf::SmoothUnion { children: c, .. } => {
-                c.iter().map(|s| s.support(u)).fold(Real::NEG_INFINITY, Real::max)
-            }
+            Sdf::Union(c) | Sdf::SmoothUnion { children: c, .. } => c
+                .iter()
+                .map(|s| s.support(u))
+                .fold(Real::NEG_INFINITY, Real::max),
             Sdf::Subtract { base, .. } => base.support(u),
-            Sdf::Intersect(c) => c.iter().map(|s| s.support(u)).fold(Real::INFINITY, Real::min),
+            Sdf::Intersect(c) => c
+                .iter()
+                .map(|s| s.support(u))
+                .fold(Real::INFINITY, Real::min),
             Sdf::Part { body, .. } => body.support(u),
-            Sdf::Transformed { object_from_local, body } => {
+            Sdf::Transformed {
+                object_from_local,
+                body,
+            } => {
                 let u_local = object_from_local.rotation.inverse_transform_vector(u);
                 body.support(&u_local) + object_from_local.translation.vector.dot(u)
             }
@@ -150,7 +195,10 @@ impl Sdf {
     /// Conservative axis-aligned bounds `(min, max)` of the solid in the object frame.
     pub fn bounds(&self) -> (Point3, Point3) {
         match self {
-            Sdf::Prim { prim, object_from_local } => {
+            Sdf::Prim {
+                prim,
+                object_from_local,
+            } => {
                 let (lo, hi) = prim.local_bounds();
                 let mut out_lo = Point3::new(Real::INFINITY, Real::INFINITY, Real::INFINITY);
                 let mut out_hi = -out_lo;
@@ -188,7 +236,8 @@ impl Sdf {
             }
             Sdf::Subtract { base, .. } => base.bounds(),
             Sdf::Intersect(c) => {
-                let mut lo = Point3::new(Real::NEG_INFINITY, Real::NEG_INFINITY, Real::NEG_INFINITY);
+                let mut lo =
+                    Point3::new(Real::NEG_INFINITY, Real::NEG_INFINITY, Real::NEG_INFINITY);
                 let mut hi = -lo;
                 for s in c {
                     let (a, b) = s.bounds();
@@ -200,7 +249,10 @@ impl Sdf {
                 (lo, hi)
             }
             Sdf::Part { body, .. } => body.bounds(),
-            Sdf::Transformed { object_from_local, body } => {
+            Sdf::Transformed {
+                object_from_local,
+                body,
+            } => {
                 let (lo, hi) = body.bounds();
                 let mut out_lo = Point3::new(Real::INFINITY, Real::INFINITY, Real::INFINITY);
                 let mut out_hi = -out_lo;
@@ -231,18 +283,25 @@ impl Sdf {
     fn collect_parts<'a>(&'a self, object_from_here: Iso3, out: &mut Vec<LabelledPart<'a>>) {
         match self {
             Sdf::Prim { .. } => {}
-            Sdf::Union(c) | Sdf::SmoothUnion { children: c, .. } | Sdf::Intersect(c) => {
-                c.iter().for_each(|s| s.collect_parts(object_from_here, out))
-            }
+            Sdf::Union(c) | Sdf::SmoothUnion { children: c, .. } | Sdf::Intersect(c) => c
+                .iter()
+                .for_each(|s| s.collect_parts(object_from_here, out)),
             Sdf::Subtract { base, cut, .. } => {
                 base.collect_parts(object_from_here, out);
                 cut.collect_parts(object_from_here, out);
             }
             Sdf::Part { part, body } => {
-                out.push(LabelledPart { part: *part, object_from_local: object_from_here, body });
+                out.push(LabelledPart {
+                    part: *part,
+                    object_from_local: object_from_here,
+                    body,
+                });
                 body.collect_parts(object_from_here, out);
             }
-            Sdf::Transformed { object_from_local, body } => {
+            Sdf::Transformed {
+                object_from_local,
+                body,
+            } => {
                 body.collect_parts(object_from_here * object_from_local, out);
             }
         }
@@ -269,7 +328,8 @@ pub struct LabelledPart<'a> {
 impl LabelledPart<'_> {
     /// Signed distance of this part alone at `p_in_object`.
     pub fn distance(&self, p_in_object: &Point3) -> Real {
-        self.body.distance(&self.object_from_local.inverse_transform_point(p_in_object))
+        self.body
+            .distance(&self.object_from_local.inverse_transform_point(p_in_object))
     }
 }
 
@@ -302,14 +362,25 @@ mod tests {
         let s = Sdf::prim(Primitive::Sphere { radius_m: 0.05 })
             .minus(Sdf::prim(Primitive::Sphere { radius_m: 0.03 }), 0.0);
         assert!(s.distance(&Point3::origin()) > 0.0, "centre is carved out");
-        assert!(s.distance(&Point3::new(0.04, 0.0, 0.0)) < 0.0, "shell is solid");
+        assert!(
+            s.distance(&Point3::new(0.04, 0.0, 0.0)) < 0.0,
+            "shell is solid"
+        );
     }
 
     #[test]
     fn nearest_part_picks_closer_primitive() {
         let s = Sdf::Union(vec![
-            Sdf::placed(Primitive::Sphere { radius_m: 0.01 }, Iso3::translation(-0.05, 0.0, 0.0)).part(0),
-            Sdf::placed(Primitive::Sphere { radius_m: 0.01 }, Iso3::translation(0.05, 0.0, 0.0)).part(1),
+            Sdf::placed(
+                Primitive::Sphere { radius_m: 0.01 },
+                Iso3::translation(-0.05, 0.0, 0.0),
+            )
+            .part(0),
+            Sdf::placed(
+                Primitive::Sphere { radius_m: 0.01 },
+                Iso3::translation(0.05, 0.0, 0.0),
+            )
+            .part(1),
         ]);
         assert_eq!(s.nearest_part(&Point3::new(0.06, 0.0, 0.0)), Some(1));
         assert_eq!(s.nearest_part(&Point3::new(-0.06, 0.0, 0.0)), Some(0));
@@ -317,7 +388,10 @@ mod tests {
 
     #[test]
     fn bounds_contain_placed_primitive() {
-        let s = Sdf::placed(Primitive::Sphere { radius_m: 0.02 }, Iso3::translation(0.1, 0.0, 0.0));
+        let s = Sdf::placed(
+            Primitive::Sphere { radius_m: 0.02 },
+            Iso3::translation(0.1, 0.0, 0.0),
+        );
         let (lo, hi) = s.bounds();
         assert!(lo.x <= 0.08 + 1e-12 && hi.x >= 0.12 - 1e-12);
     }

@@ -12,22 +12,43 @@ pub enum Primitive {
     /// (exact on the surface's zero set), not the Euclidean distance.
     Ellipsoid { radii_m: Vec3 },
     /// Segment `a`–`b` swept by a ball of `radius_m`.
-    Capsule { a: Point3, b: Point3, radius_m: Real },
+    Capsule {
+        a: Point3,
+        b: Point3,
+        radius_m: Real,
+    },
     /// Box of `half_extents_m` centred at the origin with edges rounded by `rounding_m`
     /// (included in the extents).
-    RoundBox { half_extents_m: Vec3, rounding_m: Real },
+    RoundBox {
+        half_extents_m: Vec3,
+        rounding_m: Real,
+    },
     /// Cylinder along z, centred at the origin, edges rounded by `rounding_m`.
-    Cylinder { radius_m: Real, half_height_m: Real, rounding_m: Real },
+    Cylinder {
+        radius_m: Real,
+        half_height_m: Real,
+        rounding_m: Real,
+    },
     /// Torus around the z axis in the xy plane.
-    Torus { major_radius_m: Real, minor_radius_m: Real },
+    Torus {
+        major_radius_m: Real,
+        minor_radius_m: Real,
+    },
     /// Solid of revolution about z of a closed polygon `profile` in `(radius, z)`, radius >= 0.
     Revolved { profile: Vec<[Real; 2]> },
     /// Shell of revolution about z: the open polyline `polyline` in `(radius, z)` thickened by
     /// `half_thickness_m` on both sides (ends are rounded).
-    RevolvedShell { polyline: Vec<[Real; 2]>, half_thickness_m: Real },
+    RevolvedShell {
+        polyline: Vec<[Real; 2]>,
+        half_thickness_m: Real,
+    },
     /// Closed polygon in the xy plane extruded along z by `±half_height_m`, edges rounded by
     /// `rounding_m` (included in the extents).
-    Extruded { polygon: Vec<[Real; 2]>, half_height_m: Real, rounding_m: Real },
+    Extruded {
+        polygon: Vec<[Real; 2]>,
+        half_height_m: Real,
+        rounding_m: Real,
+    },
     /// Half-space `normal · p <= offset_m` (`normal` unit). Unbounded: use inside an
     /// intersection only.
     HalfSpace { normal: Vec3, offset_m: Real },
@@ -52,28 +73,54 @@ impl Primitive {
                 let ab = b - a;
                 let ap = p - a;
                 let len2 = ab.norm_squared();
-                let t = if len2 > 0.0 { (ap.dot(&ab) / len2).clamp(0.0, 1.0) } else { 0.0 };
+                let t = if len2 > 0.0 {
+                    (ap.dot(&ab) / len2).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
                 (ap - ab * t).norm() - radius_m
             }
-            Primitive::RoundBox { half_extents_m, rounding_m } => {
+            Primitive::RoundBox {
+                half_extents_m,
+                rounding_m,
+            } => {
                 let q = p.coords.abs() - (half_extents_m - Vec3::repeat(*rounding_m));
                 q.sup(&Vec3::zeros()).norm() + q.max().min(0.0) - rounding_m
             }
-            Primitive::Cylinder { radius_m, half_height_m, rounding_m } => {
+            Primitive::Cylinder {
+                radius_m,
+                half_height_m,
+                rounding_m,
+            } => {
                 let r = (p.x * p.x + p.y * p.y).sqrt();
-                rounded_extrusion(r - (radius_m - rounding_m), p.z.abs() - (half_height_m - rounding_m), *rounding_m)
+                rounded_extrusion(
+                    r - (radius_m - rounding_m),
+                    p.z.abs() - (half_height_m - rounding_m),
+                    *rounding_m,
+                )
             }
-            Primitive::Torus { major_radius_m, minor_radius_m } => {
+            Primitive::Torus {
+                major_radius_m,
+                minor_radius_m,
+            } => {
                 let r = (p.x * p.x + p.y * p.y).sqrt() - major_radius_m;
                 (r * r + p.z * p.z).sqrt() - minor_radius_m
             }
             Primitive::Revolved { profile } => {
                 signed_distance_polygon([(p.x * p.x + p.y * p.y).sqrt(), p.z], profile)
             }
-            Primitive::RevolvedShell { polyline, half_thickness_m } => {
-                distance_polyline([(p.x * p.x + p.y * p.y).sqrt(), p.z], polyline) - half_thickness_m
+            Primitive::RevolvedShell {
+                polyline,
+                half_thickness_m,
+            } => {
+                distance_polyline([(p.x * p.x + p.y * p.y).sqrt(), p.z], polyline)
+                    - half_thickness_m
             }
-            Primitive::Extruded { polygon, half_height_m, rounding_m } => {
+            Primitive::Extruded {
+                polygon,
+                half_height_m,
+                rounding_m,
+            } => {
                 let d2 = signed_distance_polygon([p.x, p.y], polygon) + rounding_m;
                 rounded_extrusion(d2, p.z.abs() - (half_height_m - rounding_m), *rounding_m)
             }
@@ -88,25 +135,51 @@ impl Primitive {
         match self {
             Primitive::Sphere { radius_m } => *radius_m,
             Primitive::Ellipsoid { radii_m } => u.component_mul(radii_m).norm(),
-            Primitive::Capsule { a, b, radius_m } => a.coords.dot(u).max(b.coords.dot(u)) + radius_m,
-            Primitive::RoundBox { half_extents_m, rounding_m } => {
-                (half_extents_m - Vec3::repeat(*rounding_m)).dot(&u.abs()) + rounding_m
+            Primitive::Capsule { a, b, radius_m } => {
+                a.coords.dot(u).max(b.coords.dot(u)) + radius_m
             }
-            Primitive::Cylinder { radius_m, half_height_m, rounding_m } => {
-                (radius_m - rounding_m) * uxy + (half_height_m - rounding_m) * u.z.abs() + rounding_m
+            Primitive::RoundBox {
+                half_extents_m,
+                rounding_m,
+            } => (half_extents_m - Vec3::repeat(*rounding_m)).dot(&u.abs()) + rounding_m,
+            Primitive::Cylinder {
+                radius_m,
+                half_height_m,
+                rounding_m,
+            } => {
+                (radius_m - rounding_m) * uxy
+                    + (half_height_m - rounding_m) * u.z.abs()
+                    + rounding_m
             }
-            Primitive::Torus { major_radius_m, minor_radius_m } => major_radius_m * uxy + minor_radius_m,
-            Primitive::Revolved { profile } => {
-                profile.iter().map(|q| q[0] * uxy + q[1] * u.z).fold(Real::NEG_INFINITY, Real::max)
-            }
-            Primitive::RevolvedShell { polyline, half_thickness_m } => {
-                polyline.iter().map(|q| q[0] * uxy + q[1] * u.z).fold(Real::NEG_INFINITY, Real::max)
+            Primitive::Torus {
+                major_radius_m,
+                minor_radius_m,
+            } => major_radius_m * uxy + minor_radius_m,
+            Primitive::Revolved { profile } => profile
+                .iter()
+                .map(|q| q[0] * uxy + q[1] * u.z)
+                .fold(Real::NEG_INFINITY, Real::max),
+            Primitive::RevolvedShell {
+                polyline,
+                half_thickness_m,
+            } => {
+                polyline
+                    .iter()
+                    .map(|q| q[0] * uxy + q[1] * u.z)
+                    .fold(Real::NEG_INFINITY, Real::max)
                     + half_thickness_m
             }
-            Primitive::Extruded { polygon, half_height_m, rounding_m } => {
+            Primitive::Extruded {
+                polygon,
+                half_height_m,
+                rounding_m,
+            } => {
                 // The rounding shrinks the section by r and adds a ball of r.
                 let r = *rounding_m;
-                polygon.iter().map(|q| q[0] * u.x + q[1] * u.y).fold(Real::NEG_INFINITY, Real::max)
+                polygon
+                    .iter()
+                    .map(|q| q[0] * u.x + q[1] * u.y)
+                    .fold(Real::NEG_INFINITY, Real::max)
                     - r * (u.x * u.x + u.y * u.y).sqrt()
                     + (half_height_m - r) * u.z.abs()
                     + r
@@ -123,28 +196,56 @@ impl Primitive {
             Primitive::Ellipsoid { radii_m } => sym(*radii_m),
             Primitive::Capsule { a, b, radius_m } => {
                 let r = Vec3::repeat(*radius_m);
-                (Point3::from(a.coords.inf(&b.coords) - r), Point3::from(a.coords.sup(&b.coords) + r))
+                (
+                    Point3::from(a.coords.inf(&b.coords) - r),
+                    Point3::from(a.coords.sup(&b.coords) + r),
+                )
             }
             Primitive::RoundBox { half_extents_m, .. } => sym(*half_extents_m),
-            Primitive::Cylinder { radius_m, half_height_m, .. } => sym(Vec3::new(*radius_m, *radius_m, *half_height_m)),
-            Primitive::Torus { major_radius_m, minor_radius_m } => {
+            Primitive::Cylinder {
+                radius_m,
+                half_height_m,
+                ..
+            } => sym(Vec3::new(*radius_m, *radius_m, *half_height_m)),
+            Primitive::Torus {
+                major_radius_m,
+                minor_radius_m,
+            } => {
                 let r = major_radius_m + minor_radius_m;
                 sym(Vec3::new(r, r, *minor_radius_m))
             }
             Primitive::Revolved { profile } => {
                 let r = profile.iter().map(|q| q[0]).fold(0.0, Real::max);
                 let z0 = profile.iter().map(|q| q[1]).fold(Real::INFINITY, Real::min);
-                let z1 = profile.iter().map(|q| q[1]).fold(Real::NEG_INFINITY, Real::max);
+                let z1 = profile
+                    .iter()
+                    .map(|q| q[1])
+                    .fold(Real::NEG_INFINITY, Real::max);
                 (Point3::new(-r, -r, z0), Point3::new(r, r, z1))
             }
-            Primitive::RevolvedShell { polyline, half_thickness_m } => {
+            Primitive::RevolvedShell {
+                polyline,
+                half_thickness_m,
+            } => {
                 let t = *half_thickness_m;
                 let r = polyline.iter().map(|q| q[0]).fold(0.0, Real::max) + t;
-                let z0 = polyline.iter().map(|q| q[1]).fold(Real::INFINITY, Real::min) - t;
-                let z1 = polyline.iter().map(|q| q[1]).fold(Real::NEG_INFINITY, Real::max) + t;
+                let z0 = polyline
+                    .iter()
+                    .map(|q| q[1])
+                    .fold(Real::INFINITY, Real::min)
+                    - t;
+                let z1 = polyline
+                    .iter()
+                    .map(|q| q[1])
+                    .fold(Real::NEG_INFINITY, Real::max)
+                    + t;
                 (Point3::new(-r, -r, z0), Point3::new(r, r, z1))
             }
-            Primitive::Extruded { polygon, half_height_m, .. } => {
+            Primitive::Extruded {
+                polygon,
+                half_height_m,
+                ..
+            } => {
                 let (mut lo, mut hi) = ([Real::INFINITY; 2], [Real::NEG_INFINITY; 2]);
                 for q in polygon {
                     for k in 0..2 {
@@ -152,7 +253,10 @@ impl Primitive {
                         hi[k] = hi[k].max(q[k]);
                     }
                 }
-                (Point3::new(lo[0], lo[1], -half_height_m), Point3::new(hi[0], hi[1], *half_height_m))
+                (
+                    Point3::new(lo[0], lo[1], -half_height_m),
+                    Point3::new(hi[0], hi[1], *half_height_m),
+                )
             }
             Primitive::HalfSpace { .. } => sym(Vec3::repeat(1.0e3)),
         }
@@ -166,18 +270,42 @@ mod tests {
 
     #[test]
     fn round_box_distance_on_faces_and_outside() {
-        let b = Primitive::RoundBox { half_extents_m: Vec3::new(0.1, 0.05, 0.02), rounding_m: 0.005 };
-        assert_relative_eq!(b.distance(&Point3::new(0.2, 0.0, 0.0)), 0.1, epsilon = 1e-12);
-        assert_relative_eq!(b.distance(&Point3::new(0.0, 0.0, 0.0)), -0.02, epsilon = 1e-12);
+        let b = Primitive::RoundBox {
+            half_extents_m: Vec3::new(0.1, 0.05, 0.02),
+            rounding_m: 0.005,
+        };
+        assert_relative_eq!(
+            b.distance(&Point3::new(0.2, 0.0, 0.0)),
+            0.1,
+            epsilon = 1e-12
+        );
+        assert_relative_eq!(
+            b.distance(&Point3::new(0.0, 0.0, 0.0)),
+            -0.02,
+            epsilon = 1e-12
+        );
     }
 
     #[test]
     fn cylinder_and_revolved_rectangle_agree() {
-        let c = Primitive::Cylinder { radius_m: 0.03, half_height_m: 0.05, rounding_m: 0.0 };
-        let r = Primitive::Revolved { profile: vec![[0.0, -0.05], [0.03, -0.05], [0.03, 0.05], [0.0, 0.05]] };
-        for p in [Point3::new(0.05, 0.0, 0.0), Point3::new(0.01, 0.01, 0.08), Point3::new(0.0, 0.02, 0.0)] {
+        let c = Primitive::Cylinder {
+            radius_m: 0.03,
+            half_height_m: 0.05,
+            rounding_m: 0.0,
+        };
+        let r = Primitive::Revolved {
+            profile: vec![[0.0, -0.05], [0.03, -0.05], [0.03, 0.05], [0.0, 0.05]],
+        };
+        for p in [
+            Point3::new(0.05, 0.0, 0.0),
+            Point3::new(0.01, 0.01, 0.08),
+            Point3::new(0.0, 0.02, 0.0),
+        ] {
             let (dc, dr) = (c.distance(&p), r.distance(&p));
-            assert!(dc.signum() == dr.signum(), "sign differs at {p:?}: {dc} vs {dr}");
+            assert!(
+                dc.signum() == dr.signum(),
+                "sign differs at {p:?}: {dc} vs {dr}"
+            );
             if dc > 0.0 {
                 assert_relative_eq!(dc, dr, epsilon = 1e-12);
             }
@@ -186,15 +314,28 @@ mod tests {
 
     #[test]
     fn torus_tube_centre_is_inside_by_minor_radius() {
-        let t = Primitive::Torus { major_radius_m: 0.04, minor_radius_m: 0.006 };
-        assert_relative_eq!(t.distance(&Point3::new(0.04, 0.0, 0.0)), -0.006, epsilon = 1e-12);
+        let t = Primitive::Torus {
+            major_radius_m: 0.04,
+            minor_radius_m: 0.006,
+        };
+        assert_relative_eq!(
+            t.distance(&Point3::new(0.04, 0.0, 0.0)),
+            -0.006,
+            epsilon = 1e-12
+        );
         assert_relative_eq!(t.distance(&Point3::origin()), 0.034, epsilon = 1e-12);
     }
 
     #[test]
     fn ellipsoid_bound_is_zero_on_surface_and_below_true_distance() {
-        let e = Primitive::Ellipsoid { radii_m: Vec3::new(0.05, 0.03, 0.02) };
-        assert_relative_eq!(e.distance(&Point3::new(0.05, 0.0, 0.0)), 0.0, epsilon = 1e-12);
+        let e = Primitive::Ellipsoid {
+            radii_m: Vec3::new(0.05, 0.03, 0.02),
+        };
+        assert_relative_eq!(
+            e.distance(&Point3::new(0.05, 0.0, 0.0)),
+            0.0,
+            epsilon = 1e-12
+        );
         // True distance from (0.1, 0, 0) is 0.05; the bound must not exceed it.
         assert!(e.distance(&Point3::new(0.1, 0.0, 0.0)) <= 0.05 + 1e-12);
     }

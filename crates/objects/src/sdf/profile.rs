@@ -8,7 +8,11 @@ pub fn distance_point_segment(p: [Real; 2], a: [Real; 2], b: [Real; 2]) -> Real 
     let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
     let (wx, wy) = (p[0] - a[0], p[1] - a[1]);
     let len2 = ex * ex + ey * ey;
-    let t = if len2 > 0.0 { ((wx * ex + wy * ey) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    let t = if len2 > 0.0 {
+        ((wx * ex + wy * ey) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     let (dx, dy) = (wx - ex * t, wy - ey * t);
     (dx * dx + dy * dy).sqrt()
 }
@@ -36,12 +40,19 @@ pub fn signed_distance_polygon(p: [Real; 2], poly: &[[Real; 2]]) -> Real {
 
 /// Unsigned distance to the open polyline `line`.
 pub fn distance_polyline(p: [Real; 2], line: &[[Real; 2]]) -> Real {
-    line.windows(2).map(|w| distance_point_segment(p, w[0], w[1])).fold(Real::INFINITY, Real::min)
+    line.windows(2)
+        .map(|w| distance_point_segment(p, w[0], w[1]))
+        .fold(Real::INFINITY, Real::min)
 }
 
 /// A closed (r, z) profile for a solid of revolution from a radius function sampled at
 /// `samples + 1` heights between `z0` and `z1`: the axis points `(0, z0)` and `(0, z1)` close it.
-pub fn revolve_profile(z0: Real, z1: Real, samples: usize, radius_at: impl Fn(Real) -> Real) -> Vec<[Real; 2]> {
+pub fn revolve_profile(
+    z0: Real,
+    z1: Real,
+    samples: usize,
+    radius_at: impl Fn(Real) -> Real,
+) -> Vec<[Real; 2]> {
     let mut out = Vec::with_capacity(samples + 3);
     out.push([0.0, z0]);
     for i in 0..=samples {
@@ -60,9 +71,21 @@ mod tests {
     #[test]
     fn unit_square_signed_distance() {
         let sq = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
-        assert_relative_eq!(signed_distance_polygon([0.5, 0.5], &sq), -0.5, epsilon = 1e-12);
-        assert_relative_eq!(signed_distance_polygon([2.0, 0.5], &sq), 1.0, epsilon = 1e-12);
-        assert_relative_eq!(signed_distance_polygon([0.5, 0.25], &sq), -0.25, epsilon = 1e-12);
+        assert_relative_eq!(
+            signed_distance_polygon([0.5, 0.5], &sq),
+            -0.5,
+            epsilon = 1e-12
+        );
+        assert_relative_eq!(
+            signed_distance_polygon([2.0, 0.5], &sq),
+            1.0,
+            epsilon = 1e-12
+        );
+        assert_relative_eq!(
+            signed_distance_polygon([0.5, 0.25], &sq),
+            -0.25,
+            epsilon = 1e-12
+        );
     }
 
     #[test]
