@@ -23,19 +23,34 @@ pub struct ConvexPiece {
     pub points: Vec<Vec3>,
 }
 
+/// Most faces and vertices [`max_concavity_m`] compares (evenly spaced subsets beyond this).
+pub const CONCAVITY_SAMPLES: usize = 4096;
+
 /// The largest distance of a vertex in front of a face plane, metres: 0 for a convex mesh
-/// (up to rounding), large for a deeply non-convex one. Degenerate faces are skipped.
-pub fn max_concavity_m(mesh: &Mesh) -> f64 {
-    let verts: Vec<Vec3> = mesh.vertices.iter().map(|v| Vec3::from(*v)).collect();
+/// (up to rounding), large for a deeply non-convex one. Degenerate faces are skipped. Large
+/// meshes are checked on evenly spaced subsets of at most [`CONCAVITY_SAMPLES`] faces and
+/// vertices (a concavity spans many of both), and the search stops once `stop_above_m` is
+/// exceeded.
+pub fn max_concavity_m(mesh: &Mesh, stop_above_m: f64) -> f64 {
+    let stride = |n: usize| n.div_ceil(CONCAVITY_SAMPLES).max(1);
+    let verts: Vec<Vec3> = mesh
+        .vertices
+        .iter()
+        .step_by(stride(mesh.vertices.len()))
+        .map(|v| Vec3::from(*v))
+        .collect();
     let mut worst: f64 = 0.0;
-    for f in 0..mesh.faces.len() {
+    for f in (0..mesh.faces.len()).step_by(stride(mesh.faces.len())) {
         let n = mesh.face_normal(f);
         if n == Vec3::zeros() {
             continue;
         }
-        let p = verts[mesh.faces[f][0] as usize];
+        let p = Vec3::from(mesh.vertices[mesh.faces[f][0] as usize]);
         for v in &verts {
             worst = worst.max((v - p).dot(&n));
+        }
+        if worst > stop_above_m {
+            break;
         }
     }
     worst
@@ -49,7 +64,7 @@ pub fn decompose_grid(mesh: &Mesh, config: &DecompositionConfig) -> Vec<ConvexPi
     };
     let size = hi - lo;
     let cell = size.max() / config.cells_along_longest_side.max(1) as f64;
-    if !(cell > 0.0) {
+    if !cell.is_finite() || cell <= 0.0 {
         return Vec::new();
     }
     let counts: [usize; 3] = std::array::from_fn(|k| ((size[k] / cell).ceil() as usize).max(1));
@@ -78,14 +93,21 @@ pub fn decompose_grid(mesh: &Mesh, config: &DecompositionConfig) -> Vec<ConvexPi
             }
         }
     }
-    // Grid corners inside the solid.
-    for i in 0..=counts[0] {
-        for j in 0..=counts[1] {
-            for k in 0..=counts[2] {
+    // Grid corners inside the solid (the winding numbers in parallel: O(corners × faces)).
+    let corners: Vec<(usize, usize, usize)> = (0..=counts[0])
+        .flat_map(|i| (0..=counts[1]).flat_map(move |j| (0..=counts[2]).map(move |k| (i, j, k))))
+        .collect();
+    let inside: Vec<bool> = {
+        use rayon::prelude::*;
+        corners
+            .par_iter()
+            .map(|&(i, j, k)| winding_number(mesh, cell_lo(i, j, k)) > 0.5)
+            .collect()
+    };
+    for (&(i, j, k), _) in corners.iter().zip(&inside).filter(|(_, inside)| **inside) {
+        {
+            {
                 let p = cell_lo(i, j, k);
-                if winding_number(mesh, p) <= 0.5 {
-                    continue;
-                }
                 for di in 0..2 {
                     for dj in 0..2 {
                         for dk in 0..2 {
@@ -229,10 +251,10 @@ pub(crate) mod tests {
 
     #[test]
     fn convex_cylinder_has_no_concavity_and_the_l_shape_does() {
-        assert!(max_concavity_m(&cylinder_mesh(0.03, 0.1, 48)) < 1e-9);
+        assert!(max_concavity_m(&cylinder_mesh(0.03, 0.1, 48), f64::INFINITY) < 1e-9);
         let l = l_shape();
         assert!(l.signed_volume() > 0.0, "outward wound");
-        assert!(max_concavity_m(&l) > 0.05);
+        assert!(max_concavity_m(&l, f64::INFINITY) > 0.05);
     }
 
     #[test]

@@ -58,7 +58,7 @@ impl ObjectShape {
         let volume = signed_volume.abs();
         // A closed solid of this bounding box has a volume well above diag³·1e-6; an open
         // surface or a flat sheet does not.
-        if !(volume > 1e-6 * diagonal_m.powi(3)) || diagonal_m < 1e-4 {
+        if !volume.is_finite() || volume <= 1e-6 * diagonal_m.powi(3) || diagonal_m < 1e-4 {
             return Err(bad(format!(
                 "the mesh encloses a volume of {volume:.3e} m³ within a bounding box of diagonal {diagonal_m:.3e} m: \
                  it is open, flat or tiny; pass a closed triangle mesh in metres"
@@ -78,7 +78,7 @@ impl ObjectShape {
         };
 
         let tol = config.decomposition.convex_tolerance_m;
-        let (pieces, single) = if decompose::max_concavity_m(&mesh) <= tol {
+        let (pieces, single) = if decompose::max_concavity_m(&mesh, tol) <= tol {
             (
                 vec![ConvexPiece {
                     points: mesh.vertices.iter().map(|v| Vec3::from(*v)).collect(),

@@ -154,6 +154,44 @@ impl Simulator {
             .collect()
     }
 
+    /// [`Simulator::evaluate_batch`] with a progress bar on stderr (`label` before it; hidden
+    /// when stderr is not a terminal).
+    pub fn evaluate_batch_with_progress(
+        &self,
+        grasps: &[ParsedGrasp],
+        protocol: Protocol,
+        label: &str,
+    ) -> Vec<GraspEvaluation> {
+        let bar = indicatif::ProgressBar::new(grasps.len() as u64);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{msg} [{bar:30}] {pos}/{len} grasps, {per_sec}, eta {eta}",
+            )
+            .expect("the template is valid")
+            .progress_chars("=> "),
+        );
+        bar.set_message(label.to_string());
+        let out = grasps
+            .par_iter()
+            .enumerate()
+            .map_init(
+                || {
+                    (
+                        protocol.runs_paper().then(|| Rollout::new(&self.paper)),
+                        protocol.runs_six_dir().then(|| Rollout::new(&self.six_dir)),
+                    )
+                },
+                |(paper, six), (i, g)| {
+                    let e = self.evaluate_with(i, g, paper.as_mut(), six.as_mut());
+                    bar.inc(1);
+                    e
+                },
+            )
+            .collect();
+        bar.finish_and_clear();
+        out
+    }
+
     fn evaluate_with(
         &self,
         index: usize,
