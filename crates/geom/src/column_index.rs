@@ -67,10 +67,10 @@ impl ColumnIndex {
         let mut sum = 0i32;
         for &t in &self.cells[x * self.n[1] + y] {
             let [a, b, c] = mesh.faces[t as usize].map(|k| mesh.vertices[k as usize]);
-            if let Some((z, delta)) = column_crossing(a, b, c, [p.x, p.y]) {
-                if z > p.z {
-                    sum += delta as i32;
-                }
+            if let Some((z, delta)) = column_crossing(a, b, c, [p.x, p.y])
+                && z > p.z
+            {
+                sum += delta as i32;
             }
         }
         -sum

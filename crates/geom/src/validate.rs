@@ -405,7 +405,7 @@ mod tests {
             .unwrap() as u32;
         let n = a.vertices.len() as u32;
         let mut m = a.clone();
-        m.vertices.extend(b.vertices.drain(..));
+        m.vertices.append(&mut b.vertices);
         m.faces.extend(
             b.faces
                 .iter()

@@ -43,7 +43,7 @@ pub(crate) fn read_gltf(bytes: &[u8], path: &Path) -> Result<Mesh, GeomError> {
                 Some(ix) => ix.into_u32().map(|i| i as i64).collect(),
                 None => (0..positions.len() as i64).collect(),
             };
-            if indices.len() % 3 != 0 {
+            if !indices.len().is_multiple_of(3) {
                 return Err(err(
                     &location,
                     format!("{} indices is not a multiple of 3", indices.len()),
@@ -69,11 +69,8 @@ pub(crate) fn read_gltf(bytes: &[u8], path: &Path) -> Result<Mesh, GeomError> {
         Ok(())
     };
 
-    fn visit(
-        node: gltf::Node,
-        parent: &Matrix4<f64>,
-        add: &mut dyn FnMut(gltf::Mesh, &Matrix4<f64>) -> Result<(), GeomError>,
-    ) -> Result<(), GeomError> {
+    type AddMesh<'a> = dyn FnMut(gltf::Mesh, &Matrix4<f64>) -> Result<(), GeomError> + 'a;
+    fn visit(node: gltf::Node, parent: &Matrix4<f64>, add: &mut AddMesh) -> Result<(), GeomError> {
         let m = node.transform().matrix();
         let local = Matrix4::from_fn(|r, c| m[c][r] as f64);
         let world = parent * local;

@@ -250,10 +250,10 @@ pub(crate) fn read_ply(bytes: &[u8], path: &Path) -> Result<Mesh, GeomError> {
                         match p {
                             Property::Scalar { .. } => {
                                 let x = next("a value", &el.name, row)?;
-                                if el.name == "vertex" {
-                                    if let Some(k) = xyz_index.iter().position(|&q| q == pi) {
-                                        v[k] = x;
-                                    }
+                                if el.name == "vertex"
+                                    && let Some(k) = xyz_index.iter().position(|&q| q == pi)
+                                {
+                                    v[k] = x;
                                 }
                             }
                             Property::List { .. } => {
@@ -295,10 +295,10 @@ pub(crate) fn read_ply(bytes: &[u8], path: &Path) -> Result<Mesh, GeomError> {
                         match p {
                             Property::Scalar { ty, .. } => {
                                 let s = take(&mut at, ty.size(), &el.name, row)?;
-                                if el.name == "vertex" {
-                                    if let Some(k) = xyz_index.iter().position(|&q| q == pi) {
-                                        v[k] = ty.read_le(&bytes[s..]);
-                                    }
+                                if el.name == "vertex"
+                                    && let Some(k) = xyz_index.iter().position(|&q| q == pi)
+                                {
+                                    v[k] = ty.read_le(&bytes[s..]);
                                 }
                             }
                             Property::List { count, item, .. } => {
