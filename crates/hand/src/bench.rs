@@ -40,8 +40,8 @@ pub fn run_kinematics_bench(
 ) -> Result<KinematicsBench, HandError> {
     if hand.num_joints() != NUM_FINGER_JOINTS {
         return Err(HandError::JointCountMismatch {
-            expected: NUM_FINGER_JOINTS,
-            got: hand.num_joints(),
+            hand: hand.num_joints(),
+            given: NUM_FINGER_JOINTS,
         });
     }
     let poses = poses.max(1);

@@ -72,10 +72,11 @@ pub enum HandError {
         name: String,
         kind: String,
     },
-    /// The hand has a different number of joints than the 22 of the 31-D action.
-    /// Fix: use the `(root pose, joints)` entry points for hands with other joint counts.
-    #[error("the hand has {got} joints but {expected} were given or required")]
-    JointCountMismatch { expected: usize, got: usize },
+    /// A joint vector's length differs from the hand's joint count (or a 31-D action, with
+    /// its 22 joints, was given to a hand with another count). Fix: pass one value per joint
+    /// of `q`; for hands without 22 joints use the `(root pose, joints)` entry points.
+    #[error("the hand has {hand} joints, but {given} joint values were given")]
+    JointCountMismatch { hand: usize, given: usize },
     /// A joint value or root pose was NaN or infinite, or the 6D rotation was degenerate.
     #[error("invalid hand pose input: {0}")]
     InvalidInput(String),

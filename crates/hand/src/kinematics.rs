@@ -45,8 +45,8 @@ impl HandModel {
     pub fn forward(&self, action: &GraspAction) -> Result<HandPose, HandError> {
         if self.num_joints() != NUM_FINGER_JOINTS {
             return Err(HandError::JointCountMismatch {
-                expected: self.num_joints(),
-                got: NUM_FINGER_JOINTS,
+                hand: self.num_joints(),
+                given: NUM_FINGER_JOINTS,
             });
         }
         let root = action.try_root_pose()?;
@@ -105,8 +105,8 @@ impl HandModel {
     ) -> Result<(), HandError> {
         if joints.len() != self.num_joints() {
             return Err(HandError::JointCountMismatch {
-                expected: self.num_joints(),
-                got: joints.len(),
+                hand: self.num_joints(),
+                given: joints.len(),
             });
         }
         if let Some((i, v)) = joints.iter().enumerate().find(|(_, v)| !v.is_finite()) {
@@ -329,13 +329,7 @@ mod tests {
             .forward_with_root(&Iso3::identity(), &[0.0; 3])
             .unwrap_err();
         assert!(
-            matches!(
-                e,
-                HandError::JointCountMismatch {
-                    expected: 22,
-                    got: 3
-                }
-            ),
+            matches!(e, HandError::JointCountMismatch { hand: 22, given: 3 }),
             "{e}"
         );
         let mut q = vec![0.0; 22];

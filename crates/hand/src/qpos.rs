@@ -33,8 +33,8 @@ impl HandModel {
     pub fn write_qpos(&self, joints: &[f64], qpos: &mut [f64]) -> Result<(), HandError> {
         if joints.len() != self.num_joints() {
             return Err(HandError::JointCountMismatch {
-                expected: self.num_joints(),
-                got: joints.len(),
+                hand: self.num_joints(),
+                given: joints.len(),
             });
         }
         if qpos.len() != self.mujoco_nq {
