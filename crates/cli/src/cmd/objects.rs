@@ -28,8 +28,12 @@ struct PoolArgs {
 
 impl PoolArgs {
     fn pool(&self) -> anyhow::Result<ObjectPool> {
-        ObjectPool::try_builtin(PoolConfig { seed: self.seed, instances_per_category: self.instances, ..PoolConfig::default() })
-            .context("building the object pool")
+        ObjectPool::try_builtin(PoolConfig {
+            seed: self.seed,
+            instances_per_category: self.instances,
+            ..PoolConfig::default()
+        })
+        .context("building the object pool")
     }
 }
 
@@ -100,9 +104,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         ObjectsCommand::List { pool, json } => list(&pool, json),
         ObjectsCommand::Show { id, pool, json } => show(&pool, &id, json),
         ObjectsCommand::Export { id, out, pool } => export(&pool, &id, &out),
-        ObjectsCommand::Import { manifest, omni6dpose, mesh, category, units, out_dir, json } => {
-            import(manifest, omni6dpose, mesh, &category, &units, out_dir, json)
-        }
+        ObjectsCommand::Import {
+            manifest,
+            omni6dpose,
+            mesh,
+            category,
+            units,
+            out_dir,
+            json,
+        } => import(manifest, omni6dpose, mesh, &category, &units, out_dir, json),
         ObjectsCommand::Bench { pool } => bench(&pool),
     }
 }
@@ -168,7 +178,11 @@ fn list(args: &PoolArgs, json: bool) -> anyhow::Result<()> {
     );
     for c in pool.categories() {
         let parts: Vec<&str> = c.parts.iter().map(|p| p.name.as_str()).collect();
-        let reps: Vec<String> = c.pairs.iter().map(|p| format!("{}={}", p.size_class.as_str(), p.representative_id)).collect();
+        let reps: Vec<String> = c
+            .pairs
+            .iter()
+            .map(|p| format!("{}={}", p.size_class.as_str(), p.representative_id))
+            .collect();
         s.push_str(&format!(
             "{:<18} {:<22} {:>7.2} {:>6}  {:<22} {}\n",
             c.name,
@@ -219,7 +233,9 @@ struct MeshJson {
 
 fn show(args: &PoolArgs, id: &str, json: bool) -> anyhow::Result<()> {
     let pool = args.pool()?;
-    let info = pool.info(id).with_context(|| format!("looking up {id:?} (see `opendexgrasp objects list`)"))?;
+    let info = pool
+        .info(id)
+        .with_context(|| format!("looking up {id:?} (see `opendexgrasp objects list`)"))?;
     let asset = pool.asset(id).with_context(|| format!("meshing {id}"))?;
     let report = odg_geom::validate(&asset.mesh);
     let cell_m = match &asset.source {
@@ -242,7 +258,13 @@ fn show(args: &PoolArgs, id: &str, json: bool) -> anyhow::Result<()> {
             .parts
             .iter()
             .zip(&faces)
-            .map(|(p, &n)| PartJson { name: &p.name, role: p.role, affords: &p.affords, colour_rgb: p.colour_rgb, faces: n })
+            .map(|(p, &n)| PartJson {
+                name: &p.name,
+                role: p.role,
+                affords: &p.affords,
+                colour_rgb: p.colour_rgb,
+                faces: n,
+            })
             .collect(),
         mesh: MeshJson {
             vertices: asset.mesh.vertices.len(),
@@ -250,7 +272,9 @@ fn show(args: &PoolArgs, id: &str, json: bool) -> anyhow::Result<()> {
             cell_m,
             volume_m3: report.signed_volume_m3,
             area_m2: report.area_m2,
-            watertight: report.is_watertight() && report.is_consistently_wound() && report.is_outward(),
+            watertight: report.is_watertight()
+                && report.is_consistently_wound()
+                && report.is_outward(),
         },
     };
     if json {
@@ -262,7 +286,11 @@ fn show(args: &PoolArgs, id: &str, json: bool) -> anyhow::Result<()> {
         out.category,
         split_name(out.functionality, out.exposure),
         info.size_class.as_str(),
-        if out.representative { ", representative" } else { "" },
+        if out.representative {
+            ", representative"
+        } else {
+            ""
+        },
         out.split,
         out.canonical_frame,
         out.extents_m[0] * 100.0,
@@ -271,7 +299,13 @@ fn show(args: &PoolArgs, id: &str, json: bool) -> anyhow::Result<()> {
         out.max_diagonal_m * 100.0
     );
     for p in &out.parts {
-        s.push_str(&format!("  part {:<12} {:<8} {:>7} faces  {}\n", p.name, format!("{:?}", p.role).to_lowercase(), p.faces, p.affords.join("; ")));
+        s.push_str(&format!(
+            "  part {:<12} {:<8} {:>7} faces  {}\n",
+            p.name,
+            format!("{:?}", p.role).to_lowercase(),
+            p.faces,
+            p.affords.join("; ")
+        ));
     }
     s.push_str(&format!(
         "mesh: {} vertices, {} faces, {:.2} mm cells, volume {:.1} cm³, {}\n",
@@ -279,16 +313,28 @@ fn show(args: &PoolArgs, id: &str, json: bool) -> anyhow::Result<()> {
         out.mesh.faces,
         cell_m * 1e3,
         out.mesh.volume_m3 * 1e6,
-        if out.mesh.watertight { "watertight" } else { "NOT watertight" }
+        if out.mesh.watertight {
+            "watertight"
+        } else {
+            "NOT watertight"
+        }
     ));
     print_checked(&s)
 }
 
 fn export(args: &PoolArgs, id: &str, out: &std::path::Path) -> anyhow::Result<()> {
     let pool = args.pool()?;
-    let asset = pool.asset(id).with_context(|| format!("meshing {id:?} (see `opendexgrasp objects list`)"))?;
-    let side = odg_objects::export::write_asset(&asset, out).with_context(|| format!("exporting {id} to {}", out.display()))?;
-    println!("wrote {} ({} faces) and {}", out.display(), asset.mesh.faces.len(), side.display());
+    let asset = pool
+        .asset(id)
+        .with_context(|| format!("meshing {id:?} (see `opendexgrasp objects list`)"))?;
+    let side = odg_objects::export::write_asset(&asset, out)
+        .with_context(|| format!("exporting {id} to {}", out.display()))?;
+    println!(
+        "wrote {} ({} faces) and {}",
+        out.display(),
+        asset.mesh.faces.len(),
+        side.display()
+    );
     Ok(())
 }
 
@@ -316,9 +362,11 @@ fn import(
     let cfg = ImportConfig::default();
     let sizes = odg_objects::SizeClassConfig::default();
     let assets: Vec<ObjectAsset> = if let Some(m) = manifest {
-        odg_objects::import::manifest::import_manifest(&m, &cfg, &sizes).with_context(|| format!("importing the manifest {}", m.display()))?
+        odg_objects::import::manifest::import_manifest(&m, &cfg, &sizes)
+            .with_context(|| format!("importing the manifest {}", m.display()))?
     } else if let Some(root) = omni {
-        odg_objects::import::omni6dpose::import_omni6dpose(&root, &cfg, &sizes).with_context(|| format!("importing the Omni6DPose tree {}", root.display()))?
+        odg_objects::import::omni6dpose::import_omni6dpose(&root, &cfg, &sizes)
+            .with_context(|| format!("importing the Omni6DPose tree {}", root.display()))?
     } else if let Some(path) = mesh {
         let units = match units {
             "auto" => Units::Auto,
@@ -329,9 +377,15 @@ fn import(
         };
         let builtin = odg_objects::find_category(category);
         let target = ImportTarget {
-            id: path.file_stem().and_then(|s| s.to_str()).unwrap_or("mesh").to_string(),
+            id: path
+                .file_stem()
+                .and_then(|s| s.to_str())
+                .unwrap_or("mesh")
+                .to_string(),
             category: category.to_string(),
-            functionality: builtin.map(|b| b.functionality).unwrap_or(Functionality::NonFunctional),
+            functionality: builtin
+                .map(|b| b.functionality)
+                .unwrap_or(Functionality::NonFunctional),
             exposure: builtin.map(|b| b.exposure).unwrap_or(Exposure::Seen),
             parts: vec![],
             canonical_frame: "as in the file, centred".into(),
@@ -340,7 +394,10 @@ fn import(
             up_axis: None,
             split: None,
         };
-        vec![odg_objects::import::import_mesh_file(&path, &target, None, &cfg).with_context(|| format!("importing {}", path.display()))?]
+        vec![
+            odg_objects::import::import_mesh_file(&path, &target, None, &cfg)
+                .with_context(|| format!("importing {}", path.display()))?,
+        ]
     } else {
         bail!("give one of --manifest, --omni6dpose or --mesh");
     };
@@ -348,7 +405,8 @@ fn import(
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
         for a in &assets {
             let name = a.id.replace(['/', '\\'], "_");
-            odg_objects::export::write_asset(a, &dir.join(format!("{name}.obj"))).with_context(|| format!("writing {}", a.id))?;
+            odg_objects::export::write_asset(a, &dir.join(format!("{name}.obj")))
+                .with_context(|| format!("writing {}", a.id))?;
         }
     }
     let rows: Vec<ImportedJson> = assets

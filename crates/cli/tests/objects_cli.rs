@@ -1,0 +1,246 @@
+//! End-to-end tests of `opendexgrasp objects`.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_opendexgrasp"))
+}
+
+/// A fresh scratch folder (the CLI crate has no tempfile dev-dependency).
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("odg-objects-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn run_ok(args: &[&str]) -> String {
+    let out = bin().args(args).output().expect("the binary runs");
+    assert!(
+        out.status.success(),
+        "{args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).expect("utf-8 output")
+}
+
+#[test]
+fn list_json_has_40_categories_with_split_and_size_classes() {
+    let v: serde_json::Value =
+        serde_json::from_str(&run_ok(&["objects", "list", "--json"])).unwrap();
+    let cats = v["categories"].as_array().unwrap();
+    assert!(cats.len() >= 40, "{} categories", cats.len());
+    for c in cats {
+        let name = c["name"].as_str().unwrap();
+        assert!(
+            ["functional", "non_functional"].contains(&c["functionality"].as_str().unwrap()),
+            "{name}"
+        );
+        assert!(
+            ["seen", "unseen"].contains(&c["exposure"].as_str().unwrap()),
+            "{name}"
+        );
+        let k = c["size_class_count"].as_u64().unwrap();
+        assert!((1..=3).contains(&k), "{name}");
+        assert_eq!(c["pairs"].as_array().unwrap().len() as u64, k, "{name}");
+        assert!(c["instances"].as_array().unwrap().len() >= 12, "{name}");
+    }
+    let split_of = |n: &str| {
+        let c = cats
+            .iter()
+            .find(|c| c["name"] == n)
+            .unwrap_or_else(|| panic!("{n} missing"));
+        format!(
+            "{}/{}",
+            c["functionality"].as_str().unwrap(),
+            c["exposure"].as_str().unwrap()
+        )
+    };
+    for n in [
+        "bottle",
+        "bowl",
+        "brush",
+        "can",
+        "hammer",
+        "knife",
+        "mug",
+        "scissors",
+        "teapot",
+        "toothbrush",
+        "screwdriver",
+        "spatula",
+        "frying_pan",
+        "kettle",
+        "spray_bottle",
+    ] {
+        assert_eq!(split_of(n), "functional/seen", "{n}");
+    }
+    for n in ["spoon", "cup", "dumbbell", "spanner", "whistle"] {
+        assert_eq!(split_of(n), "functional/unseen", "{n}");
+    }
+    for n in [
+        "banana",
+        "ball",
+        "box",
+        "egg",
+        "lemon",
+        "orange",
+        "pear",
+        "carrot",
+        "donut",
+        "book",
+        "soap",
+        "tissue_box",
+        "toy_car",
+    ] {
+        assert_eq!(split_of(n), "non_functional/seen", "{n}");
+    }
+    for n in ["chili", "umbrella", "frisbee", "chicken_leg", "toy_animal"] {
+        assert_eq!(split_of(n), "non_functional/unseen", "{n}");
+    }
+    assert_eq!(
+        v["num_category_size_pairs"].as_u64().unwrap() as usize,
+        cats.iter()
+            .map(|c| c["pairs"].as_array().unwrap().len())
+            .sum::<usize>()
+    );
+}
+
+#[test]
+fn list_table_and_seed_flag() {
+    let table = run_ok(&["objects", "list"]);
+    assert!(
+        table.contains("knife") && table.contains("functional/seen"),
+        "{table}"
+    );
+    let a = run_ok(&["objects", "list", "--json", "--seed", "3"]);
+    let b = run_ok(&["objects", "list", "--json", "--seed", "3"]);
+    let c = run_ok(&["objects", "list", "--json"]);
+    assert_eq!(a, b, "same seed, same pool");
+    assert_ne!(a, c, "another seed, another pool");
+}
+
+#[test]
+fn show_json_lists_parts_with_roles_dimensions_size_class_and_split() {
+    let v: serde_json::Value =
+        serde_json::from_str(&run_ok(&["objects", "show", "knife/002", "--json"])).unwrap();
+    assert_eq!(v["category"], "knife");
+    let parts = v["parts"].as_array().unwrap();
+    let role = |n: &str| {
+        parts.iter().find(|p| p["name"] == n).unwrap()["role"]
+            .as_str()
+            .unwrap()
+            .to_string()
+    };
+    assert_eq!(role("handle"), "use");
+    assert_eq!(role("blade"), "avoid");
+    let length = v["extents_m"][0].as_f64().unwrap();
+    assert!(
+        (0.2..0.3).contains(&length),
+        "a knife is 20-30 cm long, got {length} m"
+    );
+    assert!(["all", "small", "medium", "large"].contains(&v["size_class"].as_str().unwrap()));
+    assert!(["train", "test", "unseen_reserve"].contains(&v["split"].as_str().unwrap()));
+    assert_eq!(v["mesh"]["watertight"], true);
+    let text = run_ok(&["objects", "show", "knife/002"]);
+    assert!(
+        text.contains("part blade") && text.contains("avoid"),
+        "{text}"
+    );
+}
+
+#[test]
+fn export_writes_meshes_the_geometry_crate_reloads_as_watertight() {
+    let dir = scratch("export");
+    for (id, file) in [("mug/003", "mug.obj"), ("teapot/001", "teapot.ply")] {
+        let out: PathBuf = dir.join(file);
+        run_ok(&["objects", "export", id, "--out", out.to_str().unwrap()]);
+        let mesh = odg_geom::load_mesh(&out).unwrap();
+        let report = odg_geom::validate(&mesh);
+        report
+            .check_solid(id)
+            .unwrap_or_else(|e| panic!("{id} reloaded from {file}: {e}"));
+        let side: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(dir.join(format!("{file}.parts.json"))).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(
+            side["face_parts"].as_array().unwrap().len(),
+            mesh.faces.len(),
+            "{id}: one label per face"
+        );
+    }
+    // OBJ groups carry the part labels through the geometry crate's reader.
+    let loaded = odg_geom::io::load_mesh_with_parts(&dir.join("mug.obj")).unwrap();
+    let names = loaded.parts.unwrap().names;
+    assert_eq!(names, vec!["body".to_string(), "handle".to_string()]);
+}
+
+#[test]
+fn bad_ids_and_formats_fail_with_a_clear_message() {
+    let out = bin()
+        .args(["objects", "show", "teacup/001"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("unknown category \"teacup\""), "{err}");
+    let out = bin().args(["objects", "show", "mug/042"]).output().unwrap();
+    assert!(String::from_utf8_lossy(&out.stderr).contains("index 42 does not exist"));
+    let dir = scratch("bad");
+    let out = bin()
+        .args([
+            "objects",
+            "export",
+            "mug/001",
+            "--out",
+            dir.join("m.stl").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("use .obj or .ply"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out = bin()
+        .args(["objects", "list", "--instances", "2"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("instances_per_category"));
+}
+
+#[test]
+fn import_the_omni6dpose_fixture() {
+    let root =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../objects/tests/fixtures/omni6dpose");
+    let dir = scratch("import");
+    let v: serde_json::Value = serde_json::from_str(&run_ok(&[
+        "objects",
+        "import",
+        "--omni6dpose",
+        root.to_str().unwrap(),
+        "--out-dir",
+        dir.to_str().unwrap(),
+        "--json",
+    ]))
+    .unwrap();
+    let rows = v.as_array().unwrap();
+    assert_eq!(rows.len(), 3);
+    assert!(rows.iter().any(|r| {
+        r["repairs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|l| l.as_str().unwrap().contains("millimetres"))
+    }));
+    for r in rows {
+        let path = dir.join(format!("{}.obj", r["id"].as_str().unwrap()));
+        odg_geom::validate(&odg_geom::load_mesh(&path).unwrap())
+            .check_solid("imported")
+            .unwrap();
+    }
+}
