@@ -215,6 +215,31 @@ fn mesh_file_object_and_settle_write_a_grasp_file() {
 }
 
 #[test]
+fn a_built_in_pool_object_is_decomposed_and_simulated() {
+    let dir = scratch("pool");
+    let closed = demo_grasp(&dir, false);
+    let out = run(&[
+        "sim",
+        "eval",
+        "--object",
+        "mug/003",
+        "--grasps",
+        closed.to_str().unwrap(),
+        "--protocol",
+        "paper",
+    ]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    let pieces: usize = text
+        .split_once("object mug/003: ")
+        .and_then(|(_, rest)| rest.split_whitespace().next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no piece count in {text}"));
+    assert!(pieces > 1, "a mug is not convex: {text}");
+    assert!(text.contains("grasp    0: paper"), "{text}");
+}
+
+#[test]
 fn missing_inputs_and_bad_flags_are_clear_errors() {
     let out = run(&[
         "sim",

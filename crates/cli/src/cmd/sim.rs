@@ -253,7 +253,9 @@ fn evaluate_all(
         .filter_map(|(i, g)| g.as_ref().ok().map(|g| (i, *g)))
         .collect();
     let batch: Vec<ParsedGrasp> = valid.iter().map(|(_, g)| *g).collect();
-    let evaluated = odg_sim::run_on_threads(threads, || sim.evaluate_batch(&batch, protocol))?;
+    let evaluated = odg_sim::run_on_threads(threads, || {
+        sim.evaluate_batch_with_progress(&batch, protocol, "sim eval")
+    })?;
     let mut results: Vec<GraspEvaluation> = grasps
         .iter()
         .enumerate()
