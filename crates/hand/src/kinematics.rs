@@ -147,12 +147,16 @@ impl HandModel {
                 match joint.kind {
                     JointKind::Hinge => {
                         let rot = UnitQuat::from_axis_angle(&Unit::new_unchecked(axis), value);
-                        // Rotation about the anchor: T(a) R T(−a), as MuJoCo's off-centre correction.
-                        let local = Iso3::from_parts(
-                            Translation3::from(anchor.coords - rot * anchor.coords),
-                            rot,
-                        );
-                        frame *= local;
+                        if anchor.coords == Vec3::zeros() {
+                            // The usual case (both Shadow MJCFs): the translation is unchanged.
+                            frame.rotation *= rot;
+                        } else {
+                            // Rotation about the anchor: T(a) R T(−a), as MuJoCo's off-centre correction.
+                            frame *= Iso3::from_parts(
+                                Translation3::from(anchor.coords - rot * anchor.coords),
+                                rot,
+                            );
+                        }
                     }
                     _ => frame *= Translation3::from(axis * value),
                 }
