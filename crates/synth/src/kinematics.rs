@@ -78,6 +78,10 @@ pub struct HandGeometry {
     pub joint_limits_rad: [[f64; 2]; NUM_FINGER_JOINTS],
     /// The palm, for initialisation and pregrasp back-off.
     pub palm: PalmFrame,
+    /// Contact candidates grouped by fingertip (indices into `contact_candidates`, one group
+    /// per leaf link that has candidates): the nearest-per-finger contact mode picks one of
+    /// each group.
+    pub fingertip_groups: Vec<Vec<usize>>,
 }
 
 impl HandGeometry {
@@ -113,6 +117,16 @@ impl HandGeometry {
                 )));
             }
         }
+        if self
+            .fingertip_groups
+            .iter()
+            .flatten()
+            .any(|&i| i >= self.contact_candidates.len())
+        {
+            return Err(SynthError::BadHand(
+                "a fingertip group indexes past the contact candidates".into(),
+            ));
+        }
         for (j, [lo, hi]) in self.joint_limits_rad.iter().enumerate() {
             if !(lo <= hi) {
                 return Err(SynthError::BadHand(format!(
@@ -121,6 +135,25 @@ impl HandGeometry {
             }
         }
         Ok(())
+    }
+
+    /// Groups candidate indices by leaf link (a link that is no link's parent).
+    pub fn leaf_link_groups(
+        candidates: &[LinkPoint],
+        parent_of_link: &[Option<usize>],
+    ) -> Vec<Vec<usize>> {
+        let is_parent: Vec<bool> = (0..parent_of_link.len())
+            .map(|l| parent_of_link.iter().any(|p| *p == Some(l)))
+            .collect();
+        (0..parent_of_link.len())
+            .filter(|&l| !is_parent[l])
+            .map(|l| {
+                (0..candidates.len())
+                    .filter(|&i| candidates[i].link == l)
+                    .collect::<Vec<_>>()
+            })
+            .filter(|g| !g.is_empty())
+            .collect()
     }
 
     /// Sphere pairs on different links that are not parent and child, given each link's parent.

@@ -10,11 +10,15 @@
 //! - [`energy`]: the energy terms and [`energy::evaluate`], the gradient by the chain rule
 //!   through the hand's point Jacobians.
 
+pub mod adapters;
 pub mod energy;
 pub mod error;
 pub mod init;
 pub mod kinematics;
 pub mod optimize;
+pub mod pipeline;
+pub mod report;
+pub mod run;
 pub mod shard;
 pub mod surface;
 #[cfg(test)]

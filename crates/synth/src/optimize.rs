@@ -17,22 +17,40 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+/// How the contact points of E_fc and E_dis are chosen.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ContactMode {
+    /// DexGraspNet: `num_contacts` random candidates, each redrawn with `switch_probability`
+    /// per proposal, kept by the Metropolis test.
+    Random,
+    /// One contact per fingertip: every `reselect_every` iterations, each fingertip's
+    /// candidate nearest to the surface (converges in far fewer iterations).
+    NearestPerFinger,
+}
+
 /// Settings of the optimiser (defaults measured in `docs/SYNTH.md`).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct OptimizerConfig {
     /// Iterations per candidate (default 400; DexGraspNet runs 6000).
     pub iterations: usize,
-    /// Number of contact points E_fc and E_dis act on (default 4, DexGraspNet's).
+    /// How contacts are chosen (default nearest-per-finger).
+    pub contact_mode: ContactMode,
+    /// Number of contact points E_fc and E_dis act on in random mode (default 4, DexGraspNet's).
     pub num_contacts: usize,
+    /// Iterations between re-selections in nearest-per-finger mode (default 10).
+    pub reselect_every: usize,
     /// Initial step size (default 0.005, DexGraspNet's).
     pub step_size: f64,
     /// Step multipliers for translation, rotation (6D) and joints (default 1, 1, 1).
     pub step_scale: [f64; 3],
-    /// Step decay factor and period in iterations (default 0.95 every 50).
+    /// Step decay factor and period in iterations (default 0.95 every 4; DexGraspNet: every 50
+    /// of 6000).
     pub step_decay: f64,
     pub step_decay_every: usize,
-    /// Initial temperature of the Metropolis test, decay and period (default 18, 0.95, 30).
+    /// Initial temperature of the Metropolis test, decay and period (default 18, 0.95 every 2;
+    /// DexGraspNet: every 30 of 6000).
     pub temperature: f64,
     pub temperature_decay: f64,
     pub temperature_decay_every: usize,
@@ -50,14 +68,16 @@ impl Default for OptimizerConfig {
     fn default() -> Self {
         OptimizerConfig {
             iterations: 400,
+            contact_mode: ContactMode::NearestPerFinger,
             num_contacts: 4,
+            reselect_every: 10,
             step_size: 0.005,
             step_scale: [1.0, 1.0, 1.0],
             step_decay: 0.95,
-            step_decay_every: 50,
+            step_decay_every: 4,
             temperature: 18.0,
             temperature_decay: 0.95,
-            temperature_decay_every: 30,
+            temperature_decay_every: 2,
             rmsprop_decay: 0.98,
             switch_probability: 0.5,
             contact_target_m: 0.0,
@@ -96,7 +116,10 @@ impl OptimizerConfig {
                 "a probability in [0, 1]",
             );
         }
-        if self.step_decay_every == 0 || self.temperature_decay_every == 0 {
+        if self.step_decay_every == 0
+            || self.temperature_decay_every == 0
+            || self.reselect_every == 0
+        {
             return bad(
                 "step_decay_every/temperature_decay_every",
                 "0".into(),
@@ -142,6 +165,33 @@ fn draw_contacts(n_candidates: usize, k: usize, rng: &mut impl Rng) -> Vec<usize
     (0..k).map(|_| rng.random_range(0..n_candidates)).collect()
 }
 
+/// For each fingertip group, the candidate whose signed distance is nearest `target_m`.
+fn nearest_contacts<K: Kinematics>(
+    hand: &SynthHand<K>,
+    object: &SynthObject<'_>,
+    action: &GraspAction,
+    target_m: f64,
+) -> Result<Vec<usize>, SynthError> {
+    let pose = hand.kinematics.forward(action)?;
+    let geom = &hand.geometry;
+    Ok(geom
+        .fingertip_groups
+        .iter()
+        .map(|group| {
+            let mut best = (f64::INFINITY, group[0]);
+            for &i in group {
+                let c = &geom.contact_candidates[i];
+                let x = hand.kinematics.object_from_link(&pose, c.link) * c.point_in_link;
+                let d = (object.surface.query(&x).signed_distance_m - target_m).abs();
+                if d < best.0 {
+                    best = (d, i);
+                }
+            }
+            best.1
+        })
+        .collect())
+}
+
 /// Optimises one candidate from an initial action drawn on the hull.
 pub fn optimize_candidate<K: Kinematics>(
     hand: &SynthHand<K>,
@@ -156,7 +206,13 @@ pub fn optimize_candidate<K: Kinematics>(
     let mut rng = ChaCha8Rng::seed_from_u64(stream_seed);
     let initial = sample_initial_action(&hand.geometry, hull, init, &mut rng);
     let n_cand = hand.geometry.contact_candidates.len();
-    let mut contacts = draw_contacts(n_cand, config.num_contacts, &mut rng);
+    let nearest = config.contact_mode == ContactMode::NearestPerFinger
+        && !hand.geometry.fingertip_groups.is_empty();
+    let mut contacts = if nearest {
+        nearest_contacts(hand, object, &initial, 0.0)?
+    } else {
+        draw_contacts(n_cand, config.num_contacts, &mut rng)
+    };
     let target_at = |it: usize| {
         if (it as f64) < config.target_until_fraction * config.iterations as f64 {
             config.contact_target_m
@@ -179,7 +235,11 @@ pub fn optimize_candidate<K: Kinematics>(
                 .temperature_decay
                 .powi((it / config.temperature_decay_every) as i32);
         let target = target_at(it);
-        if it > 0 && target != target_at(it - 1) {
+        let reselect = nearest && it > 0 && it % config.reselect_every == 0;
+        if reselect {
+            contacts = nearest_contacts(hand, object, &action, target)?;
+        }
+        if reselect || (it > 0 && target != target_at(it - 1)) {
             current = evaluate(hand, object, weights, &action, &contacts, target)?;
         }
         let g = &current.gradient;
@@ -202,9 +262,11 @@ pub fn optimize_candidate<K: Kinematics>(
             continue;
         };
         let mut new_contacts = contacts.clone();
-        for c in new_contacts.iter_mut() {
-            if rng.random::<f64>() < config.switch_probability {
-                *c = rng.random_range(0..n_cand);
+        if !nearest {
+            for c in new_contacts.iter_mut() {
+                if rng.random::<f64>() < config.switch_probability {
+                    *c = rng.random_range(0..n_cand);
+                }
             }
         }
         let candidate = evaluate(hand, object, weights, &proposal, &new_contacts, target)?;

@@ -106,6 +106,9 @@ pub struct ObjectSummary {
     pub seconds: f64,
     /// Why nothing was kept (too large, too thin, no candidate passed a filter), if so.
     pub no_grasp_reason: Option<String>,
+    /// Where the time went.
+    #[serde(default)]
+    pub stage_seconds: crate::pipeline::StageSeconds,
 }
 
 /// The file names of an object's shard and summary in `dir` (`/` in ids becomes `__`).
@@ -470,6 +473,7 @@ mod tests {
             mean_penetration_depth_m: Some(0.001),
             seconds: 1.0,
             no_grasp_reason: None,
+            stage_seconds: Default::default(),
         };
         let result = std::panic::catch_unwind(|| {
             write_object(dir.path(), &[record(0)], &summary, || {

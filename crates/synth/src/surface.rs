@@ -25,6 +25,21 @@ pub struct SurfaceSample {
 pub trait SurfaceQuery: Sync {
     /// The signed distance, its gradient and the closest point for `p`.
     fn query(&self, p: &Point3) -> SurfaceSample;
+    /// Axis-aligned bounds of the solid `(min, max)`, if known: lets the energies skip
+    /// queries for hand spheres that cannot touch it.
+    fn bounds(&self) -> Option<(Point3, Point3)> {
+        None
+    }
+}
+
+/// Distance from `p` to the box `(lo, hi)` (0 inside).
+pub fn distance_to_aabb(p: &Point3, (lo, hi): &(Point3, Point3)) -> f64 {
+    let mut d2 = 0.0;
+    for k in 0..3 {
+        let e = (lo[k] - p[k]).max(0.0).max(p[k] - hi[k]);
+        d2 += e * e;
+    }
+    d2.sqrt()
 }
 
 /// An exact solid sphere.

@@ -82,7 +82,9 @@ impl TestHand {
         let self_collision_pairs = HandGeometry::non_adjacent_sphere_pairs(&spheres, &parents);
         let mut joint_limits_rad = [[-0.3, 1.5]; NUM_FINGER_JOINTS];
         joint_limits_rad[0] = [0.0, 1.2];
+        let fingertip_groups = HandGeometry::leaf_link_groups(&contact_candidates, &parents);
         HandGeometry {
+            fingertip_groups,
             link_names: (0..n).map(|l| format!("link{l}")).collect(),
             surface_points: contact_candidates.clone(),
             contact_candidates,

@@ -37,6 +37,9 @@ pub struct EnergyWeights {
     pub self_penetration: f64,
     /// Distance outside the joint limits (default 1, per radian).
     pub joint_limits: f64,
+    /// Smallest contact force magnitude in E_fc, relative to the mean of 1 (default 0.2,
+    /// BODex's floor; 1 gives DexGraspNet's unit forces).
+    pub force_floor: f64,
 }
 
 impl Default for EnergyWeights {
@@ -48,6 +51,7 @@ impl Default for EnergyWeights {
             penetration_hand: 100.0,
             self_penetration: 10.0,
             joint_limits: 1.0,
+            force_floor: 0.2,
         }
     }
 }
@@ -146,7 +150,12 @@ pub fn evaluate<K: Kinematics>(
         })
         .collect();
     terms.distance_m = distance::add(&evaluated, contact_target_m, weights.distance, &mut lg);
-    terms.force_closure = force_closure::add(&evaluated, weights.force_closure, &mut lg);
+    terms.force_closure = force_closure::add(
+        &evaluated,
+        weights.force_floor,
+        weights.force_closure,
+        &mut lg,
+    );
 
     let sphere_centers: Vec<Point3> = geom
         .spheres

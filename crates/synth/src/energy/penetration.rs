@@ -39,7 +39,14 @@ pub(crate) fn add_hand_in_object(
     lg: &mut LinkGradient,
 ) -> f64 {
     let mut e = 0.0;
+    let bounds = surface.bounds();
     for (s, c) in geom.spheres.iter().zip(centers) {
+        if bounds
+            .as_ref()
+            .is_some_and(|b| crate::surface::distance_to_aabb(c, b) >= s.radius_m)
+        {
+            continue;
+        }
         let q = surface.query(c);
         let depth = s.radius_m - q.signed_distance_m;
         if depth > 0.0 {

@@ -69,6 +69,7 @@ fn only(term: &str) -> EnergyWeights {
         penetration_hand: 0.0,
         self_penetration: 0.0,
         joint_limits: 0.0,
+        force_floor: 0.2,
     };
     match term {
         "fc" => w.force_closure = 1.0,
@@ -127,7 +128,9 @@ fn distance_gradient_matches_finite_differences() {
 #[test]
 fn force_closure_gradient_matches_finite_differences() {
     let e = check_term("fc", &action_over_box(0.07, 0.3), &[0, 3, 9, 15], 0.0);
-    assert!(e > 1.0, "E_fc = {e}");
+    assert!(e > 0.1, "E_fc = {e}");
+    let e = check_term("fc", &action_over_box(0.05, 0.6), &[1, 6, 12, 15, 18], 0.0);
+    assert!(e > 0.01, "E_fc = {e}");
 }
 
 #[test]
@@ -203,7 +206,21 @@ fn weighted_total_gradient_matches_finite_differences() {
 fn force_closure_is_zero_for_opposed_contacts() {
     let p = [Point3::new(0.03, 0.0, 0.0), Point3::new(-0.03, 0.0, 0.0)];
     let n = [Vec3::x(), -Vec3::x()];
-    assert!(force_closure_energy(&p, &n) < 1e-20);
+    assert!(force_closure_energy(&p, &n, 0.2).0 < 1e-20);
     let n_bad = [Vec3::x(), Vec3::x()];
-    assert!((force_closure_energy(&p, &n_bad) - 4.0).abs() < 1e-12);
+    assert!((force_closure_energy(&p, &n_bad, 0.2).0 - 4.0).abs() < 1e-9);
+    // Four fingers against one thumb: unit forces leave a net force of 3, free magnitudes
+    // balance it (thumb 2.5, fingers 0.625 each), and w_min = 1 is DexGraspNet's unit case.
+    let p4: Vec<Point3> = vec![Point3::new(0.03, 0.0, 0.0); 4]
+        .into_iter()
+        .chain([Point3::new(-0.03, 0.0, 0.0)])
+        .collect();
+    let n4: Vec<Vec3> = vec![Vec3::x(); 4].into_iter().chain([-Vec3::x()]).collect();
+    let (e, w) = force_closure_energy(&p4, &n4, 0.2);
+    assert!(e < 1e-12, "E_fc = {e}, w = {w:?}");
+    assert!(
+        (w[4] - 2.5).abs() < 1e-9 && w.iter().all(|&x| x >= 0.2 - 1e-12),
+        "{w:?}"
+    );
+    assert!((force_closure_energy(&p4, &n4, 1.0).0 - 9.0).abs() < 1e-9);
 }
