@@ -224,3 +224,35 @@ fn unusable_meshes_are_clear_errors() {
     let e = Simulator::try_new(&flat, &SimConfig::default()).unwrap_err();
     assert!(matches!(e, crate::SimError::ObjectMesh { .. }), "{e}");
 }
+
+#[test]
+fn scene_drives_every_finger_joint_and_has_no_wrist_tendons_or_floor() {
+    let scene = sim().paper_scene();
+    let m = scene.model.ffi();
+    assert_eq!(m.nu, 22, "one position drive per finger joint");
+    assert_eq!(m.ntendon, 0, "the tendon couplings are removed");
+    // 22 hinges + the object's free joint.
+    assert_eq!(m.njnt, 23);
+    assert_eq!(m.nmocap, 1, "the palm is held by mocap");
+    assert!(!scene.mjcf.contains("WRJ") && !scene.mjcf.contains("plane"));
+    for (k, &j) in scene.finger_joint_ids.iter().enumerate() {
+        // Each drive acts on its own joint (transmission id) in action order.
+        assert_eq!(scene.model.actuator_trnid()[k][0] as usize, j);
+    }
+    assert_eq!(scene.model.opt().timestep, 0.004);
+    assert_eq!(scene.model.opt().gravity, [0.0, 0.0, -9.81]);
+    assert_eq!(sim().six_dir_scene().model.opt().gravity, [0.0, 0.0, 0.0]);
+    assert!((scene.model.body_mass()[scene.object_body] - 0.1).abs() < 1e-12);
+}
+
+#[test]
+fn thread_count_does_not_change_results() {
+    let g = *demo_grasp();
+    let open = with_joints(&g, [0.0; NUM_FINGER_JOINTS]);
+    let grasps = vec![open, g, open, g];
+    let one =
+        crate::run_on_threads(Some(1), || sim().evaluate_batch(&grasps, Protocol::Paper)).unwrap();
+    let two =
+        crate::run_on_threads(Some(2), || sim().evaluate_batch(&grasps, Protocol::Paper)).unwrap();
+    assert_eq!(one, two);
+}
