@@ -5,7 +5,7 @@
 //!
 //! - [`io`]: load OBJ / PLY / STL / glTF by extension ([`io::load_mesh`]); write OBJ and PLY
 //!   ([`io::save_mesh`]).
-//! - [`validate`]: watertightness, manifoldness, degenerate faces, winding, orientation
+//! - [`validate`](mod@validate): watertightness, manifoldness, degenerate faces, winding, orientation
 //!   ([`validate::validate`]), and the repairs (welding, flipping).
 //! - [`parts`]: per-face part labels.
 //! - [`primitives`]: boxes and icospheres for tests and checks.

@@ -10,7 +10,7 @@
 //! Coordinates are taken as they are in the file (no unit conversion): this project's meshes
 //! are in metres. Every loader checks, and names the file in the error: no faces, a NaN or
 //! infinite vertex, a face index out of range. Watertightness is *not* required to load; it is
-//! checked by [`crate::validate`] and [`crate::solid::try_solid`].
+//! checked by [`crate::validate`](mod@crate::validate) and [`crate::solid::try_solid`].
 //!
 //! Start with [`load_mesh`] and [`save_mesh`].
 
