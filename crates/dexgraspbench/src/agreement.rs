@@ -99,7 +99,7 @@ pub fn evaluate_grasps(
     let scenes: Vec<DgbScene> = keys
         .par_iter()
         .map(|(dir, bits)| {
-            let assets = ObjectAssets::try_load(dir)?;
+            let assets = ObjectAssets::try_load(dir, cfg.piece_order)?;
             DgbScene::try_build(hand_xml, &assets, f64::from_bits(*bits), cfg)
         })
         .collect::<Result<_, _>>()?;

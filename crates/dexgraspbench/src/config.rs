@@ -54,8 +54,27 @@ pub struct ProtocolConfig {
     pub checks: usize,
     /// Steps between checks. Default 50 (10 × 50 × 4 ms = 2 s).
     pub steps_per_check: usize,
+    /// Interpolate the root position in f32, as NumPy does on BODex's float32 qpos arrays.
+    /// Default true.
+    pub root_position_interp_f32: bool,
+    /// Order of the object's convex pieces in the scene. Default `directory`.
+    pub piece_order: PieceOrder,
     /// Whether the approach is simulated once or per direction. Default `shared`.
     pub approach: ApproachMode,
+}
+
+/// The order in which the convex pieces become geoms. The order changes MuJoCo's contact order
+/// and thus the last bits of the simulation (and through the contact-rich squeeze, sometimes
+/// more).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PieceOrder {
+    /// The order the file system lists them (`read_dir`, which is what DexGraspBench's
+    /// `os.listdir` sees on the same machine). Stable for one copy of the folder, not across
+    /// copies.
+    Directory,
+    /// Sorted by file name: the same on every machine.
+    Sorted,
 }
 
 impl Default for ProtocolConfig {
@@ -78,6 +97,8 @@ impl Default for ProtocolConfig {
             steps_per_waypoint: 10,
             checks: 10,
             steps_per_check: 50,
+            root_position_interp_f32: true,
+            piece_order: PieceOrder::Directory,
             approach: ApproachMode::Shared,
         }
     }

@@ -21,7 +21,7 @@ pub mod scene;
 pub use agreement::{
     AgreementReport, Confusion, PeerData, RunOptions, compare_with_peer, evaluate_grasps, run_batch,
 };
-pub use config::{ApproachMode, ProtocolConfig};
+pub use config::{ApproachMode, PieceOrder, ProtocolConfig};
 pub use error::DgbError;
 pub use protocol::{Evaluator, Verdict};
 pub use qpos::{DGB_JOINT_ORDER, QPOS_DIM, QposMapping};

@@ -16,7 +16,7 @@ use crate::qpos::QPOS_DIM;
 use crate::record::GraspRecord;
 use crate::scene::DgbScene;
 use mujoco_rs::prelude::*;
-use nalgebra::{Quaternion, UnitQuaternion, Vector3};
+use nalgebra::{Quaternion, Vector3};
 use serde::Serialize;
 use std::sync::Arc;
 
@@ -78,22 +78,146 @@ pub fn delta_pose(initial: &[f64; 7], now: &[f64; 7]) -> (f64, f64) {
     (dp, (2.0 * w.acos()).to_degrees())
 }
 
-/// `k`-th of `n` waypoints (k = 1..=n) from pose `a` to pose `b` (`[x y z qw qx qy qz]`):
-/// linear position, shortest-arc slerp rotation (as SciPy's `Slerp`).
-fn interp_pose(a: &[f64], b: &[f64], t: f64) -> ([f64; 3], [f64; 4]) {
-    let pos = [
-        a[0] + (b[0] - a[0]) * t,
-        a[1] + (b[1] - a[1]) * t,
-        a[2] + (b[2] - a[2]) * t,
-    ];
-    let qa = UnitQuaternion::from_quaternion(Quaternion::new(a[3], a[4], a[5], a[6]));
-    let qb = UnitQuaternion::from_quaternion(Quaternion::new(b[3], b[4], b[5], b[6]));
-    let mut rel = qa.inverse() * qb;
-    if rel.w < 0.0 {
-        rel = UnitQuaternion::new_unchecked(-rel.into_inner());
+/// Rows `1..=n` of NumPy's `np.linspace(a, b, n + 1)` in f64, with NumPy's own arithmetic
+/// (`j·step + a`, or `(j/n)·delta + a` when any step is zero; the last row is exactly `b`), so
+/// the waypoints are bit-identical to DexGraspBench's.
+fn linspace_f64(a: &[f64], b: &[f64], n: usize) -> Vec<Vec<f64>> {
+    let delta: Vec<f64> = a.iter().zip(b).map(|(x, y)| y - x).collect();
+    let step: Vec<f64> = delta.iter().map(|d| d / n as f64).collect();
+    let any_zero = step.iter().any(|s| *s == 0.0);
+    (1..=n)
+        .map(|j| {
+            if j == n {
+                return b.to_vec();
+            }
+            (0..a.len())
+                .map(|i| {
+                    if any_zero {
+                        (j as f64 / n as f64) * delta[i] + a[i]
+                    } else {
+                        j as f64 * step[i] + a[i]
+                    }
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// [`linspace_f64`] in f32 arithmetic: NumPy interpolates in the dtype of its inputs, and
+/// DexGraspBench interpolates the root position straight from the stored (BODex: float32) qpos.
+fn linspace_f32(a: &[f64], b: &[f64], n: usize) -> Vec<Vec<f64>> {
+    let a32: Vec<f32> = a.iter().map(|&x| x as f32).collect();
+    let b32: Vec<f32> = b.iter().map(|&x| x as f32).collect();
+    let delta: Vec<f32> = a32.iter().zip(&b32).map(|(x, y)| y - x).collect();
+    let step: Vec<f32> = delta.iter().map(|d| d / n as f32).collect();
+    let any_zero = step.iter().any(|s| *s == 0.0);
+    (1..=n)
+        .map(|j| {
+            if j == n {
+                return b32.iter().map(|&x| x as f64).collect();
+            }
+            (0..a.len())
+                .map(|i| {
+                    (if any_zero {
+                        (j as f32 / n as f32) * delta[i] + a32[i]
+                    } else {
+                        j as f32 * step[i] + a32[i]
+                    }) as f64
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// Quaternion helpers in SciPy's `Rotation` layout `[x, y, z, w]` and operation order, so the
+/// slerp below reproduces `scipy.spatial.transform.Slerp` to the last bit.
+mod scipy_rot {
+    fn dot3(a: &[f64], b: &[f64]) -> f64 {
+        a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
     }
-    let q = qa * UnitQuaternion::from_scaled_axis(rel.scaled_axis() * t);
-    (pos, [q.w, q.i, q.j, q.k])
+    fn norm3(a: &[f64]) -> f64 {
+        dot3(a, a).sqrt()
+    }
+    fn normalize4(mut r: [f64; 4]) -> [f64; 4] {
+        let n = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3]).sqrt();
+        if n != 0.0 {
+            for x in &mut r {
+                *x /= n;
+            }
+        }
+        r
+    }
+    /// `Rotation.from_quat(wxyz, scalar_first=True)` (normalised), as xyzw.
+    pub fn from_wxyz(q: &[f64]) -> [f64; 4] {
+        normalize4([q[1], q[2], q[3], q[0]])
+    }
+    /// `p * q` (SciPy normalises the product).
+    pub fn compose(p: &[f64; 4], q: &[f64; 4]) -> [f64; 4] {
+        let c = [
+            p[1] * q[2] - p[2] * q[1],
+            p[2] * q[0] - p[0] * q[2],
+            p[0] * q[1] - p[1] * q[0],
+        ];
+        normalize4([
+            p[3] * q[0] + q[3] * p[0] + c[0],
+            p[3] * q[1] + q[3] * p[1] + c[1],
+            p[3] * q[2] + q[3] * p[2] + c[2],
+            p[3] * q[3] - p[0] * q[0] - p[1] * q[1] - p[2] * q[2],
+        ])
+    }
+    /// `inv()`: SciPy negates the vector part.
+    pub fn inv(q: &[f64; 4]) -> [f64; 4] {
+        [-q[0], -q[1], -q[2], q[3]]
+    }
+    pub fn as_rotvec(q: &[f64; 4]) -> [f64; 3] {
+        let q = if q[3] < 0.0 {
+            [-q[0], -q[1], -q[2], -q[3]]
+        } else {
+            *q
+        };
+        let angle = 2.0 * norm3(&q).atan2(q[3]);
+        let scale = if angle <= 1e-3 {
+            let a2 = angle * angle;
+            2.0 + a2 / 12.0 + 7.0 * a2 * a2 / 2880.0
+        } else {
+            angle / (angle / 2.0).sin()
+        };
+        [scale * q[0], scale * q[1], scale * q[2]]
+    }
+    pub fn from_rotvec(v: &[f64; 3]) -> [f64; 4] {
+        let angle = norm3(v);
+        let scale = if angle <= 1e-3 {
+            let a2 = angle * angle;
+            0.5 - a2 / 48.0 + a2 * a2 / 3840.0
+        } else {
+            (angle / 2.0).sin() / angle
+        };
+        [
+            scale * v[0],
+            scale * v[1],
+            scale * v[2],
+            (angle / 2.0).cos(),
+        ]
+    }
+}
+
+/// Rows `1..=n` of DexGraspBench's `interplote_pose` rotation part: SciPy's `Slerp` between
+/// two `wxyz` quaternions at `np.linspace(0, 1, n + 1)[1:]`, returned as `wxyz`.
+fn slerp_waypoints(qa_wxyz: &[f64], qb_wxyz: &[f64], n: usize) -> Vec<[f64; 4]> {
+    let (qa, qb) = (scipy_rot::from_wxyz(qa_wxyz), scipy_rot::from_wxyz(qb_wxyz));
+    let rotvec = scipy_rot::as_rotvec(&scipy_rot::compose(&scipy_rot::inv(&qa), &qb));
+    let times = linspace_f64(&[0.0], &[1.0], n);
+    times
+        .iter()
+        .map(|t| {
+            let t = t[0];
+            let q = scipy_rot::compose(
+                &qa,
+                &scipy_rot::from_rotvec(&[rotvec[0] * t, rotvec[1] * t, rotvec[2] * t]),
+            );
+            [q[3], q[0], q[1], q[2]]
+        })
+        .collect()
 }
 
 type Data = MjData<Arc<MjModel>>;
@@ -152,7 +276,7 @@ impl<'a> Evaluator<'a> {
         (ho, hh)
     }
 
-    /// One interpolation stage from `a` to `b`.
+    /// One interpolation stage from `a` to `b` (DexGraspBench's `control_hand_with_interp`).
     fn interp_stage(
         &self,
         d: &mut Data,
@@ -161,15 +285,17 @@ impl<'a> Evaluator<'a> {
         steps: &mut usize,
     ) {
         let n = self.cfg.interp_waypoints;
-        let (ca, cb) = (self.scene.ctrl_of(a), self.scene.ctrl_of(b));
-        for j in 1..=n {
-            let t = j as f64 / n as f64;
-            let (pos, quat) = interp_pose(&a[..7], &b[..7], t);
-            d.mocap_pos_mut()[0] = pos;
-            d.mocap_quat_mut()[0] = quat;
-            for (c, (x, y)) in d.ctrl_mut().iter_mut().zip(ca.iter().zip(&cb)) {
-                *c = x + (y - x) * t;
-            }
+        let pos = if self.cfg.root_position_interp_f32 {
+            linspace_f32(&a[..3], &b[..3], n)
+        } else {
+            linspace_f64(&a[..3], &b[..3], n)
+        };
+        let quat = slerp_waypoints(&a[3..7], &b[3..7], n);
+        let ctrl = linspace_f64(&self.scene.ctrl_of(a), &self.scene.ctrl_of(b), n);
+        for j in 0..n {
+            d.mocap_pos_mut()[0] = [pos[j][0], pos[j][1], pos[j][2]];
+            d.mocap_quat_mut()[0] = quat[j];
+            d.ctrl_mut().copy_from_slice(&ctrl[j]);
             // DexGraspBench calls mj_forward after setting the targets; kept for fidelity.
             d.forward();
             for _ in 0..self.cfg.steps_per_waypoint {
@@ -203,6 +329,56 @@ impl<'a> Evaluator<'a> {
             }
         }
         (false, dp, da)
+    }
+
+    /// Diagnostic: the object pose after the reset, each interpolation stage and the first
+    /// check of direction −x, with the first waypoint values, for comparing step by step with
+    /// another implementation.
+    pub fn trace(&self, g: &GraspRecord) -> Vec<(String, Vec<f64>)> {
+        let mut d: Data = MjData::new(self.scene.model.clone());
+        let mut out = Vec::new();
+        let mut steps = 0;
+        self.reset(&mut d, &g.pregrasp_qpos, &g.obj_pose);
+        out.push(("ctrl0".into(), d.ctrl().to_vec()));
+        let n = self.cfg.interp_waypoints;
+        let pos = if self.cfg.root_position_interp_f32 {
+            linspace_f32(&g.pregrasp_qpos[..3], &g.grasp_qpos[..3], n)
+        } else {
+            linspace_f64(&g.pregrasp_qpos[..3], &g.grasp_qpos[..3], n)
+        };
+        let quat = slerp_waypoints(&g.pregrasp_qpos[3..7], &g.grasp_qpos[3..7], n);
+        out.push((
+            "pose_interp[2]".into(),
+            pos[2].iter().chain(quat[2].iter()).copied().collect(),
+        ));
+        let ctrl = linspace_f64(
+            &self.scene.ctrl_of(&g.pregrasp_qpos),
+            &self.scene.ctrl_of(&g.grasp_qpos),
+            n,
+        );
+        for j in 0..n {
+            out.push((
+                format!("wp{j}"),
+                pos[j]
+                    .iter()
+                    .chain(quat[j].iter())
+                    .chain(ctrl[j].iter())
+                    .copied()
+                    .collect(),
+            ));
+        }
+        self.interp_stage(&mut d, &g.pregrasp_qpos, &g.grasp_qpos, &mut steps);
+        out.push(("after stage1 obj".into(), self.object_pose(&d).to_vec()));
+        out.push(("after stage1 hand".into(), d.qpos()[..3].to_vec()));
+        self.interp_stage(&mut d, &g.grasp_qpos, &g.squeeze_qpos, &mut steps);
+        out.push(("after stage2 obj".into(), self.object_pose(&d).to_vec()));
+        let f = self.cfg.force_per_kg * self.cfg.obj_mass_kg;
+        d.xfrc_applied_mut()[self.scene.object_body] = [-f, 0.0, 0.0, 0.0, 0.0, 0.0];
+        for _ in 0..self.cfg.steps_per_check {
+            d.step();
+        }
+        out.push(("after 50 obj".into(), self.object_pose(&d).to_vec()));
+        out
     }
 
     /// Runs the whole protocol on one grasp.
@@ -283,17 +459,36 @@ mod tests {
 
     #[test]
     fn slerp_waypoints_end_at_the_target_and_take_the_short_arc() {
-        let a = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0];
+        let a = [1.0, 0.0, 0.0, 0.0];
         let h = (100f64.to_radians() / 2.0).sin();
         let c = (100f64.to_radians() / 2.0).cos();
         // The target given with the negated sign: still a 100° turn, not 260°.
-        let b = [0.1, 0.0, 0.0, -c, 0.0, 0.0, -h];
-        let (p, q) = interp_pose(&a, &b, 0.5);
-        assert_relative_eq!(p[0], 0.05, epsilon = 1e-12);
-        let (_, ang) = delta_pose(&a, &[0.0, 0.0, 0.0, q[0], q[1], q[2], q[3]]);
-        assert_relative_eq!(ang, 50.0, epsilon = 1e-9);
-        let (_, q) = interp_pose(&a, &b, 1.0);
-        let dot = q[0] * -c + q[3] * -h;
+        let b = [-c, 0.0, 0.0, -h];
+        let w = slerp_waypoints(&a, &b, 10);
+        assert_eq!(w.len(), 10);
+        let i = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0];
+        let (_, ang) = delta_pose(&i, &[0.0, 0.0, 0.0, w[4][0], w[4][1], w[4][2], w[4][3]]);
+        assert_relative_eq!(ang.min(360.0 - ang), 50.0, epsilon = 1e-9);
+        let dot = w[9][0] * -c + w[9][3] * -h;
         assert_relative_eq!(dot.abs(), 1.0, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn linspace_matches_numpy_rounding() {
+        // np.linspace(0, 1, 11)[1:][2] == 0.30000000000000004 (3 * 0.1), not 0.3.
+        let t = linspace_f64(&[0.0], &[1.0], 10);
+        assert_eq!(t[2][0], 3.0 * 0.1);
+        assert_ne!(t[2][0], 0.3);
+        assert_eq!(t[9][0], 1.0);
+        // Any zero step switches NumPy to (j/n)·delta for every entry.
+        let t = linspace_f64(&[0.0, 5.0], &[1.0, 5.0], 10);
+        assert_eq!(t[2], vec![(3.0 / 10.0) * 1.0 + 0.0, 5.0]);
+        assert_ne!(t[2][0], 3.0 * 0.1);
+        // f32 arithmetic: values are f32-representable.
+        let t = linspace_f32(&[0.1], &[0.7], 10);
+        assert_eq!(
+            t[4][0],
+            (5.0f32 * ((0.7f32 - 0.1f32) / 10.0) + 0.1f32) as f64
+        );
     }
 }

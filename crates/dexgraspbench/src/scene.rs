@@ -14,7 +14,7 @@
 //!   is `mass / (density · scale³)`);
 //! - every geom: friction `[0.6, 0.02]` (rolling left at MuJoCo's default) and condim 4.
 
-use crate::config::ProtocolConfig;
+use crate::config::{PieceOrder, ProtocolConfig};
 use crate::error::DgbError;
 use crate::qpos::QPOS_DIM;
 use mujoco_rs::prelude::*;
@@ -41,8 +41,9 @@ pub struct ObjectAssets {
 }
 
 impl ObjectAssets {
-    /// Reads an object folder (`urdf/meshes/*.obj`, `info/simplified.json`).
-    pub fn try_load(dir: &Path) -> Result<Self, DgbError> {
+    /// Reads an object folder (`urdf/meshes/*.obj`, `info/simplified.json`); `order` is the
+    /// order of the pieces (see [`PieceOrder`]).
+    pub fn try_load(dir: &Path, order: PieceOrder) -> Result<Self, DgbError> {
         let bad = |reason: String| DgbError::Object {
             path: dir.display().to_string(),
             reason,
@@ -53,8 +54,9 @@ impl ObjectAssets {
             .filter_map(|e| e.ok().map(|e| e.path()))
             .filter(|p| p.extension().is_some_and(|x| x == "obj"))
             .collect();
-        // DexGraspBench takes os.listdir's order; a sorted order is the reproducible choice.
-        piece_paths.sort();
+        if order == PieceOrder::Sorted {
+            piece_paths.sort();
+        }
         if piece_paths.is_empty() {
             return Err(bad(format!("no .obj pieces in {}", meshes.display())));
         }
@@ -74,7 +76,8 @@ impl ObjectAssets {
                     ))
                 })
         };
-        let unit_volume = num("mass")? / (num("density")? * num("scale")?.powi(3));
+        // powf, not powi: the same libm pow as Python's `**`, so the density matches DexGraspBench to the bit.
+        let unit_volume = num("mass")? / (num("density")? * num("scale")?.powf(3.0));
         Ok(ObjectAssets {
             dir: dir.to_path_buf(),
             piece_paths,
@@ -84,7 +87,7 @@ impl ObjectAssets {
 
     /// Density (kg/m³) that gives the object `mass_kg` at `obj_scale`.
     pub fn density_for(&self, mass_kg: f64, obj_scale: f64) -> f64 {
-        mass_kg / (self.unit_volume * obj_scale.powi(3))
+        mass_kg / (self.unit_volume * obj_scale.powf(3.0))
     }
 }
 
