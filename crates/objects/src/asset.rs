@@ -7,8 +7,6 @@ use crate::size_class::SizeClass;
 use crate::split::Split;
 use odg_core::Mesh;
 use odg_core::math::{Point3, Real, Vec3};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 /// Where an asset came from.
@@ -123,22 +121,23 @@ impl ObjectAsset {
         }
     }
 
-    /// `n` surface points by farthest point sampling over `oversample · n` area-weighted
-    /// uniform samples (seeded), with face normals, part ids and part colours.
+    /// `n` surface points by farthest point sampling (`odg_geom::sample`) over `8 n`
+    /// area-weighted uniform samples (both seeded with `seed`), with face normals, part ids
+    /// and part colours. Empty for a mesh without area.
     pub fn point_cloud(&self, n: usize, seed: u64) -> PointCloud {
-        let candidates = sample_surface(&self.mesh, n * 8, seed);
-        let chosen = farthest_point_indices(&candidates.iter().map(|c| c.0).collect::<Vec<_>>(), n);
         let mut pc = PointCloud {
             points: vec![],
             normals: vec![],
             part_ids: vec![],
             colours_rgb: vec![],
         };
-        for i in chosen {
-            let (pt, face) = candidates[i];
-            let part = self.face_parts[face];
-            pc.points.push(pt.into());
-            pc.normals.push(self.mesh.face_normal(face).into());
+        let Ok(samples) = odg_geom::sample::sample_surface(&self.mesh, n * 8, seed) else {
+            return pc;
+        };
+        for i in odg_geom::sample::farthest_point_sampling(&samples.points, n, seed) {
+            let part = self.face_parts[samples.faces[i] as usize];
+            pc.points.push(samples.points[i].into());
+            pc.normals.push(samples.normals[i].into());
             pc.part_ids.push(part);
             pc.colours_rgb.push(self.parts[part as usize].colour_rgb);
         }
@@ -149,67 +148,6 @@ impl ObjectAsset {
     pub fn default_point_cloud(&self) -> PointCloud {
         self.point_cloud(POINT_CLOUD_SIZE, 0)
     }
-}
-
-/// `count` area-weighted uniform surface samples `(point, face)` (seeded, ChaCha8).
-pub fn sample_surface(mesh: &Mesh, count: usize, seed: u64) -> Vec<(Point3, usize)> {
-    let mut cumulative = Vec::with_capacity(mesh.faces.len());
-    let mut total = 0.0;
-    for f in 0..mesh.faces.len() {
-        let [a, b, c] = mesh.triangle(f);
-        total += 0.5 * (b - a).cross(&(c - a)).norm();
-        cumulative.push(total);
-    }
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut out = Vec::with_capacity(count);
-    if total <= 0.0 {
-        return out;
-    }
-    for _ in 0..count {
-        let x: Real = rng.random::<Real>() * total;
-        let f = cumulative
-            .partition_point(|&c| c < x)
-            .min(mesh.faces.len() - 1);
-        let (mut u, mut v): (Real, Real) = (rng.random(), rng.random());
-        if u + v > 1.0 {
-            u = 1.0 - u;
-            v = 1.0 - v;
-        }
-        let [a, b, c] = mesh.triangle(f);
-        out.push((a + (b - a) * u + (c - a) * v, f));
-    }
-    out
-}
-
-/// Farthest point sampling: `k` indices into `points`, starting from index 0, each next the
-/// point farthest from those chosen (ties to the lowest index). Returns all indices when
-/// `k >= points.len()`.
-pub fn farthest_point_indices(points: &[Point3], k: usize) -> Vec<usize> {
-    if points.is_empty() || k == 0 {
-        return vec![];
-    }
-    if k >= points.len() {
-        return (0..points.len()).collect();
-    }
-    let mut chosen = Vec::with_capacity(k);
-    let mut d2 = vec![Real::INFINITY; points.len()];
-    let mut current = 0;
-    for _ in 0..k {
-        chosen.push(current);
-        let c = points[current];
-        let mut best = (0usize, -1.0);
-        for (i, p) in points.iter().enumerate() {
-            let d = (p - c).norm_squared();
-            if d < d2[i] {
-                d2[i] = d;
-            }
-            if d2[i] > best.1 {
-                best = (i, d2[i]);
-            }
-        }
-        current = best.0;
-    }
-    chosen
 }
 
 /// Longest distance between two of `points` (exact over the points' extremes in many
@@ -260,19 +198,6 @@ pub fn fibonacci_directions(n: usize) -> Vec<Vec3> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn fps_spreads_points_and_starts_at_zero() {
-        let pts: Vec<Point3> = (0..100)
-            .map(|i| Point3::new(i as Real * 0.01, 0.0, 0.0))
-            .collect();
-        let idx = farthest_point_indices(&pts, 3);
-        assert_eq!(
-            idx,
-            vec![0, 99, 49],
-            "49 and 50 tie at 0.49 from the chosen; the lower index wins"
-        );
-    }
 
     #[test]
     fn diagonal_of_cube_corners_is_root_three() {

@@ -655,14 +655,13 @@ fn toothbrush(c: &mut ShapeCtx<'_>) -> Sdf {
         rot_z(0.0),
     );
     let tilt = c.vary(-0.08, 0.08);
-    let brush = Sdf::Transformed {
+    Sdf::Transformed {
         object_from_local: odg_core::math::Iso3::from_parts(Vec3::zeros().into(), rot_y(tilt)),
         body: Box::new(Sdf::smooth_union(
             vec![handle.part(0), head.part(1), bristles.part(2)],
             0.002,
         )),
-    };
-    brush
+    }
 }
 
 fn screwdriver(c: &mut ShapeCtx<'_>) -> Sdf {
