@@ -28,7 +28,8 @@ pub struct FilterConfig {
     pub max_penetration_depth_m: f64,
     /// Keep only grasps that succeed under the paper's protocol (default true).
     pub require_paper_success: bool,
-    /// Keep only grasps that succeed under the six-direction protocol (default false).
+    /// Keep only grasps that also succeed under the six-direction protocol (default true: the
+    /// dataset keeps grasps that hold against gravity and against pulls in six directions).
     pub require_six_direction_success: bool,
 }
 
@@ -39,7 +40,7 @@ impl Default for FilterConfig {
             max_distance_m: 0.025,
             max_penetration_depth_m: 0.002,
             require_paper_success: true,
-            require_six_direction_success: false,
+            require_six_direction_success: true,
         }
     }
 }
