@@ -498,17 +498,26 @@ fn bench(a: BenchArgs) -> Result<()> {
         a.grasps, a.threads, build_s
     );
     for protocol in [Protocol::Paper, Protocol::SixDir] {
+        let cpu_before = process_cpu_s();
         let t = Instant::now();
         let results =
             odg_sim::run_on_threads(Some(a.threads), || sim.evaluate_batch(&grasps, protocol))?;
         let s = t.elapsed().as_secs_f64();
+        let cpu = match (cpu_before, process_cpu_s()) {
+            (Some(a), Some(b)) if b > a => format!(
+                ", {:.2} rollouts per CPU-second ({:.2} CPU-s used)",
+                grasps.len() as f64 / (b - a),
+                b - a
+            ),
+            _ => String::new(),
+        };
         let summary = BatchSummary::from_results(&results, protocol);
         let rate = summary
             .paper_success_rate
             .or(summary.six_dir_success_rate)
             .unwrap_or(0.0);
         println!(
-            "{:<8} {:>8.2} rollouts/s ({} rollouts in {:.2} s; success {:.0}%)",
+            "{:<8} {:>8.2} rollouts/s ({} rollouts in {:.2} s; success {:.0}%{cpu})",
             match protocol {
                 Protocol::Paper => "paper",
                 _ => "six-dir",
@@ -520,4 +529,17 @@ fn bench(a: BenchArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// CPU time (user + system) of this process so far, seconds; `None` off Linux. Lets the
+/// benchmark report a figure that does not depend on how busy the shared cores are.
+fn process_cpu_s() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the parenthesised command name; utime and stime are fields 14 and 15.
+    let rest = stat.rsplit_once(')')?.1;
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let utime: f64 = fields.get(11)?.parse().ok()?;
+    let stime: f64 = fields.get(12)?.parse().ok()?;
+    // Linux reports clock ticks; USER_HZ is 100 on every mainstream configuration.
+    Some((utime + stime) / 100.0)
 }
