@@ -21,4 +21,13 @@ impl Split {
     pub fn is_trainable(self) -> bool {
         self == Split::Train
     }
+
+    /// Lower-case name as serialised (`train`, `test`, `unseen_reserve`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Split::Train => "train",
+            Split::Test => "test",
+            Split::UnseenReserve => "unseen_reserve",
+        }
+    }
 }
