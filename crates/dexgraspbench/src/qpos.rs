@@ -30,6 +30,9 @@ pub struct QposMapping {
     qpos_index_of_mjcf_joint: [usize; NUM_FINGER_JOINTS],
     /// The hand's finger-joint names in MJCF order (as given).
     mjcf_joint_names: Vec<String>,
+    /// Pose of the action's root frame (the hand model's root link) in the frame the qpos root
+    /// pose places (the MJCF `<worldbody>`); identity when built from names only.
+    handworld_from_root: Iso3,
 }
 
 impl QposMapping {
@@ -74,7 +77,20 @@ impl QposMapping {
         Ok(QposMapping {
             qpos_index_of_mjcf_joint: idx,
             mjcf_joint_names: names.to_vec(),
+            handworld_from_root: Iso3::identity(),
         })
+    }
+
+    /// The mapping for a hand loaded by `odg-hand` (e.g.
+    /// `HandModel::try_load_menagerie_shadow`): joints by name (`prefix` stripped), and the
+    /// action's root = the model's root link (`rh_palm`, 3.4 cm above the Menagerie file's
+    /// `<worldbody>` origin that DexGraspBench's qpos places), so that `odg-hand`'s forward
+    /// kinematics of the action put every link where MuJoCo puts it for the qpos.
+    pub fn try_from_hand(hand: &odg_hand::HandModel, prefix: &str) -> Result<Self, DgbError> {
+        let what = hand.source_path().display().to_string();
+        let mut m = Self::try_from_mjcf_joint_names(hand.joint_names(), prefix, &what)?;
+        m.handworld_from_root = hand.world_from_root_at_qpos0();
+        Ok(m)
     }
 
     /// The hand's finger-joint names in MJCF order.
@@ -87,7 +103,8 @@ impl QposMapping {
     pub fn qpos_to_action(&self, qpos: &[f64; QPOS_DIM], obj_pose: &[f64; 7]) -> GraspAction {
         let world_from_root = iso_from_xyz_wxyz(&qpos[0..7]);
         let world_from_object = iso_from_xyz_wxyz(&obj_pose[..]);
-        let object_from_root = world_from_object.inverse() * world_from_root;
+        let object_from_root =
+            world_from_object.inverse() * world_from_root * self.handworld_from_root;
         let mut joints = [0.0; NUM_FINGER_JOINTS];
         for (i, j) in joints.iter_mut().enumerate() {
             *j = qpos[7 + self.qpos_index_of_mjcf_joint[i]];
@@ -108,7 +125,9 @@ impl QposMapping {
         obj_pose: &[f64; 7],
     ) -> Result<[f64; QPOS_DIM], odg_core::CoreError> {
         let object_from_root = action.try_root_pose()?;
-        let world_from_root = iso_from_xyz_wxyz(&obj_pose[..]) * object_from_root;
+        let world_from_root = iso_from_xyz_wxyz(&obj_pose[..])
+            * object_from_root
+            * self.handworld_from_root.inverse();
         let mut q = [0.0; QPOS_DIM];
         q[0..7].copy_from_slice(&xyz_wxyz_from_iso(&world_from_root));
         for i in 0..NUM_FINGER_JOINTS {

@@ -91,3 +91,59 @@ fn shared_approach_equals_per_direction_approach() {
         assert!(a.steps <= b.steps, "{id}: {} vs {}", a.steps, b.steps);
     }
 }
+
+/// The qpos ↔ action mapping built from `odg-hand`'s Menagerie loader: `odg-hand`'s forward
+/// kinematics of the mapped action put the palm and the distal links where MuJoCo puts them
+/// for the qpos in DexGraspBench's scene (within 1e-9 m), and the mapping round-trips.
+#[test]
+fn qpos_mapping_through_odg_hand_matches_mujoco() {
+    use mujoco_rs::prelude::*;
+    use odg_dexgraspbench::QposMapping;
+    let Some(dir) = peer_dir() else { return };
+    let data = PeerData::try_load(&dir).unwrap();
+    let hand = odg_hand::HandModel::try_load_menagerie_shadow(&data.hand_xml).unwrap();
+    let map = QposMapping::try_from_hand(&hand, "rh_").unwrap();
+    let g = &data.grasps[0];
+    let cfg = ProtocolConfig::default();
+    let assets = ObjectAssets::try_load(&g.obj_path, cfg.piece_order).unwrap();
+    let scene = DgbScene::try_build(&data.hand_xml, &assets, g.obj_scale, &cfg).unwrap();
+    let model = scene.model();
+    let mut d = MjData::new(model);
+    d.qpos_mut()[..29].copy_from_slice(&g.grasp_qpos);
+    d.qpos_mut()[scene.object_qpos_adr..scene.object_qpos_adr + 7].copy_from_slice(&g.obj_pose);
+    d.forward();
+    let action = map.qpos_to_action(&g.grasp_qpos, &g.obj_pose);
+    let pose = hand.forward(&action).unwrap();
+    for link in ["rh_palm", "rh_ffdistal", "rh_thdistal", "rh_lfdistal"] {
+        let li = hand.link_index(link).unwrap();
+        let bi = model
+            .name_to_id(MjtObjBase::mjOBJ_BODY, &format!("child-{link}"))
+            .unwrap();
+        let ours = pose.object_from_link[li].translation.vector;
+        let mj = d.xpos()[bi];
+        for k in 0..3 {
+            assert!(
+                (ours[k] - mj[k]).abs() < 1e-9,
+                "{link}[{k}]: odg-hand {} vs MuJoCo {}",
+                ours[k],
+                mj[k]
+            );
+        }
+    }
+    let back = map.try_action_to_qpos(&action, &g.obj_pose).unwrap();
+    for k in 0..29 {
+        // The quaternion may come back with the other sign convention only if w < 0 (it is not here).
+        assert!(
+            (back[k]
+                - g.grasp_qpos[k]
+                    * if g.grasp_qpos[3] < 0.0 && (3..7).contains(&k) {
+                        -1.0
+                    } else {
+                        1.0
+                    })
+            .abs()
+                < 1e-6,
+            "entry {k}"
+        );
+    }
+}
