@@ -40,6 +40,7 @@ fn main() {
         id: id.into(),
         surface: &prepared.solid,
         surface_points: prepared.surface_points.clone(),
+        bounds: Some(prepared.solid.aabb()),
     };
     let t = Instant::now();
     let batch = odg_synth::optimize::optimize_batch(

@@ -347,6 +347,7 @@ mod tests {
                 id: "sphere".into(),
                 surface: solid,
                 surface_points: PointGrid::new(pts, 0.01),
+                bounds: None,
             },
             hull,
         )

@@ -213,6 +213,7 @@ impl PreparedObject {
             id: self.id.clone(),
             surface: &self.solid,
             surface_points: self.surface_points.clone(),
+            bounds: Some(self.solid.aabb()),
         }
     }
 }

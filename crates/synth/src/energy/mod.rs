@@ -77,6 +77,20 @@ pub struct SynthObject<'a> {
     pub surface: &'a dyn SurfaceQuery,
     /// Surface samples (object frame) for the object-inside-hand term.
     pub surface_points: PointGrid,
+    /// `surface.bounds()`, computed once (a mesh's bounds cost a pass over its vertices).
+    pub bounds: Option<(Point3, Point3)>,
+}
+
+impl<'a> SynthObject<'a> {
+    /// Wraps a solid and its surface samples (grid cells of 1 cm).
+    pub fn new(id: &str, surface: &'a dyn SurfaceQuery, surface_points: Vec<Point3>) -> Self {
+        SynthObject {
+            id: id.into(),
+            surface,
+            bounds: surface.bounds(),
+            surface_points: PointGrid::new(surface_points, 0.01),
+        }
+    }
 }
 
 impl std::fmt::Debug for SynthObject<'_> {
@@ -173,6 +187,7 @@ pub fn evaluate<K: Kinematics>(
         geom,
         &sphere_centers,
         object.surface,
+        object.bounds.as_ref(),
         weights.penetration_hand,
         &mut lg,
     );

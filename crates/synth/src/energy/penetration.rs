@@ -35,16 +35,13 @@ pub(crate) fn add_hand_in_object(
     geom: &HandGeometry,
     centers: &[Point3],
     surface: &dyn SurfaceQuery,
+    bounds: Option<&(Point3, Point3)>,
     weight: f64,
     lg: &mut LinkGradient,
 ) -> f64 {
     let mut e = 0.0;
-    let bounds = surface.bounds();
     for (s, c) in geom.spheres.iter().zip(centers) {
-        if bounds
-            .as_ref()
-            .is_some_and(|b| crate::surface::distance_to_aabb(c, b) >= s.radius_m)
-        {
+        if bounds.is_some_and(|b| crate::surface::distance_to_aabb(c, b) >= s.radius_m) {
             continue;
         }
         let q = surface.query(c);

@@ -21,6 +21,7 @@ fn box_object(solid: &BoxSolid) -> SynthObject<'_> {
         id: "box".into(),
         surface: solid,
         surface_points: PointGrid::new(pts, 0.01),
+        bounds: crate::surface::SurfaceQuery::bounds(solid),
     }
 }
 
