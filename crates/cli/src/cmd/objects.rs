@@ -281,7 +281,7 @@ fn show(args: &PoolArgs, id: &str, json: bool) -> anyhow::Result<()> {
         return println_checked(&serde_json::to_string_pretty(&out)?);
     }
     let mut s = format!(
-        "{}  ({}, {}, size class {}{}, split {:?})\nframe: {}\nextents: {:.1} × {:.1} × {:.1} cm, max diagonal {:.1} cm\n",
+        "{}  ({}, {}, size class {}{}, split {})\nframe: {}\nextents: {:.1} × {:.1} × {:.1} cm, max diagonal {:.1} cm\n",
         out.id,
         out.category,
         split_name(out.functionality, out.exposure),
@@ -291,7 +291,7 @@ fn show(args: &PoolArgs, id: &str, json: bool) -> anyhow::Result<()> {
         } else {
             ""
         },
-        out.split,
+        out.split.as_str(),
         out.canonical_frame,
         out.extents_m[0] * 100.0,
         out.extents_m[1] * 100.0,
