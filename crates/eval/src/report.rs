@@ -1,0 +1,216 @@
+//! Aggregates result folders into the paper-style tables (markdown and LaTeX).
+//!
+//! Per group (functional / non-functional × seen / unseen): SIV (cm³) and PD (cm) are means
+//! over grasps with metrics; SR (%) = successful grasps / (trials × samples) with failed
+//! grasps and failed samples counted as failures; SD (cm) the mean displacement over the
+//! paper-successful grasps; SR6 (%) the same for the six-direction protocol; style diversity
+//! the mean over samples; alignment (%) over all grasps (failures are not aligned); time the
+//! mean generation seconds per grasp.
+
+use std::path::Path;
+
+use serde::Serialize;
+
+use crate::error::{EvalError, Result};
+use crate::run::{SampleRecord, read_results};
+use crate::samples::Group;
+
+/// Aggregated metrics of one method on one group.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct GroupMetrics {
+    pub samples: usize,
+    pub failed_samples: usize,
+    pub grasps: usize,
+    pub siv_cm3: Option<f64>,
+    pub pd_cm: Option<f64>,
+    pub sr_percent: Option<f64>,
+    pub sd_cm: Option<f64>,
+    pub sr_six_dir_percent: Option<f64>,
+    pub style_diversity: Option<f64>,
+    pub alignment_percent: Option<f64>,
+    pub seconds_per_grasp: Option<f64>,
+}
+
+fn mean(v: &[f64]) -> Option<f64> {
+    (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+}
+
+/// Aggregates the records of one group (see the module docs for each figure).
+pub fn aggregate(records: &[&SampleRecord]) -> GroupMetrics {
+    let slots: usize = records.iter().map(|r| r.trials).sum();
+    let grasps: Vec<_> = records.iter().flat_map(|r| &r.grasps).collect();
+    let geo: Vec<_> = grasps.iter().filter_map(|g| g.geometry.as_ref()).collect();
+    let pct = |n: usize| (slots > 0).then(|| 100.0 * n as f64 / slots as f64);
+    let sd: Vec<f64> = grasps.iter().filter(|g| g.paper_success).filter_map(|g| g.paper_displacement_cm).collect();
+    GroupMetrics {
+        samples: records.len(),
+        failed_samples: records.iter().filter(|r| r.error.is_some()).count(),
+        grasps: slots,
+        siv_cm3: mean(&geo.iter().map(|g| g.intersection_volume_cm3).collect::<Vec<_>>()),
+        pd_cm: mean(&geo.iter().map(|g| g.penetration_depth_cm).collect::<Vec<_>>()),
+        sr_percent: pct(grasps.iter().filter(|g| g.paper_success).count()),
+        sd_cm: mean(&sd),
+        sr_six_dir_percent: pct(grasps.iter().filter(|g| g.six_dir_success).count()),
+        style_diversity: mean(&records.iter().filter_map(|r| r.style_diversity).collect::<Vec<_>>()),
+        alignment_percent: pct(geo.iter().filter(|g| g.aligned).count()),
+        seconds_per_grasp: mean(&records.iter().filter_map(|r| r.seconds_per_grasp).collect::<Vec<_>>()),
+    }
+}
+
+/// One method (one result folder) aggregated per group, in [`Group::ALL`] order.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct MethodRow {
+    pub name: String,
+    pub groups: Vec<(String, Option<GroupMetrics>)>,
+}
+
+/// Reads a result folder; the row is named after the folder.
+pub fn method_row(dir: &Path) -> Result<MethodRow> {
+    let path = dir.join("results.jsonl");
+    if !path.exists() {
+        return Err(EvalError::NoResults(dir.into()));
+    }
+    let records = read_results(&path)?;
+    let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| dir.display().to_string());
+    let groups = Group::ALL
+        .iter()
+        .map(|g| {
+            let rs: Vec<&SampleRecord> = records.iter().filter(|r| r.group == *g).collect();
+            (g.name().to_string(), (!rs.is_empty()).then(|| aggregate(&rs)))
+        })
+        .collect();
+    Ok(MethodRow { name, groups })
+}
+
+const COLS: [&str; 8] = ["SIV cm³ ↓", "PD cm ↓", "SR % ↑", "SD cm ↓", "SR6 % ↑", "Div ↑", "Align % ↑", "s/grasp"];
+const TEX_COLS: [&str; 8] = ["SIV$\\downarrow$", "PD$\\downarrow$", "SR$\\uparrow$", "SD$\\downarrow$", "SR6$\\uparrow$", "Div$\\uparrow$", "Align$\\uparrow$", "s/grasp"];
+
+fn cells(m: &Option<GroupMetrics>) -> Vec<String> {
+    let f = |v: Option<f64>, d: usize| v.map_or("–".to_string(), |x| format!("{x:.d$}"));
+    match m {
+        None => vec!["–".into(); 8],
+        Some(m) => vec![
+            f(m.siv_cm3, 2),
+            f(m.pd_cm, 2),
+            f(m.sr_percent, 1),
+            f(m.sd_cm, 2),
+            f(m.sr_six_dir_percent, 1),
+            f(m.style_diversity, 3),
+            f(m.alignment_percent, 1),
+            f(m.seconds_per_grasp, 3),
+        ],
+    }
+}
+
+/// The main table as markdown: one table per group (functional seen, functional unseen,
+/// non-functional seen, non-functional unseen), one row per method.
+pub fn markdown(rows: &[MethodRow]) -> String {
+    let mut s = String::new();
+    for (gi, g) in Group::ALL.iter().enumerate() {
+        s.push_str(&format!("### {}\n\n| method | samples | {} |\n|---|---|{}\n", g.name(), COLS.join(" | "), "---|".repeat(COLS.len())));
+        for r in rows {
+            let m = &r.groups[gi].1;
+            let n = m.as_ref().map_or("0".to_string(), |m| if m.failed_samples > 0 { format!("{} ({} failed)", m.samples, m.failed_samples) } else { m.samples.to_string() });
+            s.push_str(&format!("| {} | {} | {} |\n", r.name, n, cells(m).join(" | ")));
+        }
+        s.push('\n');
+    }
+    s
+}
+
+fn tex_escape(s: &str) -> String {
+    s.replace('\\', "\\textbackslash{}").replace('_', "\\_").replace('%', "\\%").replace('&', "\\&").replace('#', "\\#")
+}
+
+/// The main table as LaTeX (booktabs): functional then non-functional blocks, each with seen
+/// and unseen column groups, as the paper lays it out.
+pub fn latex(rows: &[MethodRow]) -> String {
+    let mut s = String::new();
+    for (title, gis) in [("Functional", [0usize, 1]), ("Non-functional", [2, 3])] {
+        s.push_str(&format!("% {title} categories\n\\begin{{tabular}}{{l{}}}\n\\toprule\n", "c".repeat(16)));
+        s.push_str(&format!(" & \\multicolumn{{8}}{{c}}{{{title} seen}} & \\multicolumn{{8}}{{c}}{{{title} unseen}} \\\\\n"));
+        s.push_str("\\cmidrule(lr){2-9}\\cmidrule(lr){10-17}\n");
+        s.push_str(&format!("Method & {} & {} \\\\\n\\midrule\n", TEX_COLS.join(" & "), TEX_COLS.join(" & ")));
+        for r in rows {
+            let mut c = cells(&r.groups[gis[0]].1);
+            c.extend(cells(&r.groups[gis[1]].1));
+            let c: Vec<String> = c.into_iter().map(|x| if x == "–" { "--".into() } else { x }).collect();
+            s.push_str(&format!("{} & {} \\\\\n", tex_escape(&r.name), c.join(" & ")));
+        }
+        s.push_str("\\bottomrule\n\\end{tabular}\n\n");
+    }
+    s
+}
+
+/// Reads `dirs` and writes `out/results.md`, `out/results.tex`, `out/results.json`.
+pub fn write_report(dirs: &[&Path], out: &Path) -> Result<Vec<MethodRow>> {
+    let rows = dirs.iter().map(|d| method_row(d)).collect::<Result<Vec<_>>>()?;
+    let io = |p: &Path| {
+        let p = p.to_path_buf();
+        move |source| EvalError::Io { path: p, source }
+    };
+    std::fs::create_dir_all(out).map_err(io(out))?;
+    for (name, text) in [
+        ("results.md", markdown(&rows)),
+        ("results.tex", latex(&rows)),
+        ("results.json", serde_json::to_string_pretty(&rows).expect("rows serialise")),
+    ] {
+        let p = out.join(name);
+        std::fs::write(&p, text).map_err(io(&p))?;
+    }
+    Ok(rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::measure::GeometryMetrics;
+    use crate::run::GraspRecord;
+
+    fn grasp(success: bool, disp: f64, six: bool, aligned: bool, siv: f64) -> GraspRecord {
+        GraspRecord {
+            action: vec![0.0; 31],
+            geometry: Some(GeometryMetrics { penetration_depth_cm: 0.5, intersection_volume_cm3: siv, contacts_per_part: vec![], aligned }),
+            paper_success: success,
+            paper_displacement_cm: Some(disp),
+            six_dir_success: six,
+            error: None,
+        }
+    }
+
+    fn record(key: &str, grasps: Vec<GraspRecord>, error: Option<String>) -> SampleRecord {
+        SampleRecord {
+            key: key.into(),
+            category: "knife".into(),
+            object_id: "knife/000".into(),
+            instruction: "cut".into(),
+            group: Group { functional: true, seen: true },
+            seed: 0,
+            trials: 2,
+            grasps,
+            style_diversity: Some(0.2),
+            seconds_per_grasp: Some(0.1),
+            error,
+        }
+    }
+
+    #[test]
+    fn failed_samples_count_as_failed_grasps_and_sd_uses_successes_only() {
+        let a = record("a", vec![grasp(true, 1.0, true, true, 2.0), grasp(false, 30.0, false, false, 4.0)], None);
+        let b = record("b", vec![], Some("simulator crashed".into()));
+        let m = aggregate(&[&a, &b]);
+        assert_eq!(m.grasps, 4);
+        assert_eq!(m.failed_samples, 1);
+        assert!((m.sr_percent.expect("sr") - 25.0).abs() < 1e-12);
+        assert!((m.sr_six_dir_percent.expect("sr6") - 25.0).abs() < 1e-12);
+        assert!((m.sd_cm.expect("sd") - 1.0).abs() < 1e-12, "SD over successes only");
+        assert!((m.siv_cm3.expect("siv") - 3.0).abs() < 1e-12);
+        assert!((m.alignment_percent.expect("align") - 25.0).abs() < 1e-12);
+        let row = MethodRow { name: "odg_model".into(), groups: Group::ALL.iter().enumerate().map(|(i, g)| (g.name().into(), (i == 0).then(|| m.clone()))).collect() };
+        let md = markdown(std::slice::from_ref(&row));
+        assert!(md.contains("| odg_model | 2 (1 failed) | 3.00 | 0.50 | 25.0 | 1.00 | 25.0 |"), "{md}");
+        let tex = latex(&[row]);
+        assert!(tex.contains("odg\\_model & 3.00 & 0.50 & 25.0"), "{tex}");
+        assert!(tex.contains("Functional seen") && tex.contains("Non-functional unseen"));
+    }
+}
