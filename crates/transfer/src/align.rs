@@ -1,0 +1,322 @@
+//! OpenDex-Align output: per pair, the demonstrations' shard (`demo/`) and the kept
+//! transfers' shards (`transfer/`), both in the OpenDex-Scale Parquet schema (odg-synth's
+//! `shard`), a per-pair report (`pairs/<category>__<size>.json`, written last: a pair is
+//! finished exactly when its report exists, so reruns skip it) and the totals in
+//! `align_manifest.json` (what `dataset stats` reads).
+
+use crate::error::TransferError;
+use crate::pipeline::{AttemptReport, TransferConfig, fit_pair, prepare, transfer_one};
+use odg_core::GraspAction;
+use odg_core::grasp_file::ParsedGrasp;
+use odg_objects::{CategorySizePair, ObjectPool, Split};
+use odg_sim::Protocol;
+use odg_synth::pipeline::{PostConfig, grasp_contacts, pregrasp_and_squeeze};
+use odg_synth::shard::{GraspRecord, ObjectSummary, write_object};
+use odg_synth::{Kinematics, SynthHand};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Format tag of `align_manifest.json`.
+pub const ALIGN_FORMAT: &str = "opendexgrasp-align/1";
+
+/// One finished pair.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PairReport {
+    pub category: String,
+    pub size_class: String,
+    pub representative_id: String,
+    /// Demonstrations on the representative that were transferred.
+    pub demonstrations: usize,
+    /// Target instances (the pair's non-test instances other than the representative).
+    pub targets: Vec<String>,
+    /// Demonstration × target attempts.
+    pub transfer_attempts: usize,
+    /// Attempts that passed the validation filter.
+    pub transfer_successes: usize,
+    /// DeepSDF reconstruction Chamfer distance per instance, metres.
+    pub chamfer_m: BTreeMap<String, f64>,
+    /// Final clamped-L1 training loss (normalised units).
+    pub deepsdf_final_loss: f64,
+    pub attempts: Vec<AttemptReport>,
+    pub seconds: f64,
+}
+
+/// Totals over the finished pairs (`align_manifest.json`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AlignManifest {
+    pub format: String,
+    pub pairs: usize,
+    pub demonstrations: usize,
+    pub transfer_attempts: usize,
+    pub transfer_successes: usize,
+    /// `transfer_successes / transfer_attempts` (0 with no attempt).
+    pub transfer_ratio: f64,
+    /// Grasp rows in `demo/` plus `transfer/`.
+    pub rows: usize,
+    pub config: TransferConfig,
+}
+
+/// The file name stem of a pair.
+pub fn pair_stem(pair: &CategorySizePair) -> String {
+    format!("{}__{}", pair.category, pair.size_class.as_str())
+}
+
+fn io_err(path: &Path, e: impl std::fmt::Display) -> TransferError {
+    TransferError::Io {
+        path: path.display().to_string(),
+        reason: e.to_string(),
+    }
+}
+
+fn write_atomic(path: &Path, text: &str) -> Result<(), TransferError> {
+    let tmp = PathBuf::from(format!("{}.part", path.display()));
+    std::fs::write(&tmp, text).map_err(|e| io_err(&tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| io_err(path, e))
+}
+
+/// Whether `pair` is finished in `out`.
+pub fn pair_finished(out: &Path, pair: &CategorySizePair) -> bool {
+    out.join("pairs")
+        .join(format!("{}.json", pair_stem(pair)))
+        .exists()
+}
+
+/// Record of a demonstration on its own object (measured: contacts, depth, simulation).
+fn demo_record<K: Kinematics>(
+    hand: &SynthHand<K>,
+    object: &odg_synth::pipeline::PreparedObject,
+    action: &GraspAction,
+    index: usize,
+    seed: u64,
+) -> Result<GraspRecord, TransferError> {
+    let post = PostConfig::default();
+    let (depth, contacts) = grasp_contacts(hand, object, action, &post)
+        .map_err(|e| TransferError::stage("demo contacts", e))?;
+    let (pre, squeeze) = pregrasp_and_squeeze(hand, object, action, &post)
+        .map_err(|e| TransferError::stage("demo pregrasp", e))?;
+    let sim = object.simulator.evaluate(
+        index,
+        &ParsedGrasp {
+            grasp: *action,
+            pregrasp: Some(pre),
+            squeeze: Some(squeeze),
+        },
+        Protocol::Both,
+    );
+    let arr = |a: &GraspAction| -> [f64; odg_core::ACTION_DIM] {
+        a.to_vec().try_into().expect("an action has 31 numbers")
+    };
+    Ok(GraspRecord {
+        object_id: object.id.clone(),
+        category: object.category.clone(),
+        grasp_index: index as u32,
+        seed,
+        grasp: arr(action),
+        pregrasp: arr(&pre),
+        squeeze: arr(&squeeze),
+        energy_total: f64::NAN,
+        energy_force_closure: f64::NAN,
+        energy_distance_m: f64::NAN,
+        energy_penetration_object_m: f64::NAN,
+        energy_penetration_hand_m: f64::NAN,
+        energy_self_penetration_m: f64::NAN,
+        energy_joint_limits_rad: f64::NAN,
+        penetration_depth_m: depth,
+        contact_links: contacts.iter().map(|c| c.0.clone()).collect(),
+        contact_parts: contacts.iter().map(|c| c.1.clone()).collect(),
+        contact_shares: contacts.iter().map(|c| c.2).collect(),
+        sim_paper_success: sim.paper_success(),
+        sim_paper_displacement_m: sim.paper.as_ref().map_or(f64::NAN, |p| p.displacement_m),
+        sim_six_success: sim.six_dir_success(),
+        sim_six_directions_passed: sim.six_dir.as_ref().map_or(0, |s| {
+            s.directions.iter().filter(|d| d.success).count() as i32
+        }),
+    })
+}
+
+fn summary(
+    id: &str,
+    category: &str,
+    seed: u64,
+    records: &[GraspRecord],
+    tried: usize,
+    seconds: f64,
+) -> ObjectSummary {
+    let mean = |v: Vec<f64>| (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64);
+    ObjectSummary {
+        object_id: id.into(),
+        category: category.into(),
+        seed,
+        candidates: tried,
+        passed_energy: tried,
+        passed_depth: tried,
+        passed_sim: records.len(),
+        kept: records.len(),
+        yield_fraction: if tried == 0 {
+            0.0
+        } else {
+            records.len() as f64 / tried as f64
+        },
+        six_direction_success_rate: mean(
+            records
+                .iter()
+                .map(|r| f64::from(u8::from(r.sim_six_success)))
+                .collect(),
+        ),
+        mean_penetration_depth_m: mean(records.iter().map(|r| r.penetration_depth_m).collect()),
+        seconds,
+        no_grasp_reason: records
+            .is_empty()
+            .then(|| "no transfer passed validation".to_string()),
+        stage_seconds: Default::default(),
+    }
+}
+
+/// Transfers `demos` (actions on `pair.representative_id`) to the pair's other non-test
+/// instances and writes the pair's shards and report into `out`.
+pub fn run_pair<K: Kinematics>(
+    hand: &SynthHand<K>,
+    pool: &ObjectPool,
+    pair: &CategorySizePair,
+    demos: &[GraspAction],
+    config: &TransferConfig,
+    out: &Path,
+    seed: u64,
+    max_targets: Option<usize>,
+) -> Result<PairReport, TransferError> {
+    let start = Instant::now();
+    for sub in ["demo", "transfer", "pairs"] {
+        let d = out.join(sub);
+        std::fs::create_dir_all(&d).map_err(|e| io_err(&d, e))?;
+    }
+    let train_ids: Vec<String> = pair
+        .instance_ids
+        .iter()
+        .filter(|id| pool.info(id).is_ok_and(|i| i.split != Split::Test))
+        .cloned()
+        .collect();
+    let mut targets: Vec<String> = train_ids
+        .iter()
+        .filter(|id| **id != pair.representative_id)
+        .cloned()
+        .collect();
+    if let Some(m) = max_targets {
+        targets.truncate(m);
+    }
+    let shapes = fit_pair(pool, &train_ids, config, seed)?;
+    let source = prepare(pool, &pair.representative_id, seed)?;
+    let demo_records: Vec<GraspRecord> = demos
+        .iter()
+        .enumerate()
+        .map(|(i, a)| demo_record(hand, &source, a, i, seed))
+        .collect::<Result<_, _>>()?;
+    let demo_dir = out.join("demo");
+    write_object(
+        &demo_dir,
+        &demo_records,
+        &summary(
+            &source.id,
+            &source.category,
+            seed,
+            &demo_records,
+            demos.len(),
+            0.0,
+        ),
+        || {},
+    )
+    .map_err(|e| io_err(&demo_dir, e))?;
+    let mut attempts = Vec::new();
+    for t in &targets {
+        let t0 = Instant::now();
+        let target = prepare(pool, t, seed)?;
+        use rayon::prelude::*;
+        let results: Vec<Result<(AttemptReport, Option<GraspRecord>), TransferError>> = demos
+            .par_iter()
+            .enumerate()
+            .map(|(i, a)| transfer_one(hand, &shapes, &source, &target, a, i, config, seed))
+            .collect();
+        let mut kept = Vec::new();
+        for r in results {
+            let (rep, rec) = r?;
+            attempts.push(rep);
+            kept.extend(rec);
+        }
+        let dir = out.join("transfer");
+        write_object(
+            &dir,
+            &kept,
+            &summary(
+                t,
+                &target.category,
+                seed,
+                &kept,
+                demos.len(),
+                t0.elapsed().as_secs_f64(),
+            ),
+            || {},
+        )
+        .map_err(|e| io_err(&dir, e))?;
+    }
+    let report = PairReport {
+        category: pair.category.clone(),
+        size_class: pair.size_class.as_str().into(),
+        representative_id: pair.representative_id.clone(),
+        demonstrations: demos.len(),
+        targets,
+        transfer_attempts: attempts.len(),
+        transfer_successes: attempts.iter().filter(|a| a.kept).count(),
+        chamfer_m: shapes.chamfer_m,
+        deepsdf_final_loss: shapes.decoder.final_loss,
+        attempts,
+        seconds: start.elapsed().as_secs_f64(),
+    };
+    let path = out.join("pairs").join(format!("{}.json", pair_stem(pair)));
+    write_atomic(
+        &path,
+        &serde_json::to_string_pretty(&report).expect("plain data"),
+    )?;
+    Ok(report)
+}
+
+/// Recomputes `align_manifest.json` from the finished pair reports in `out`.
+pub fn write_manifest(out: &Path, config: &TransferConfig) -> Result<AlignManifest, TransferError> {
+    let dir = out.join("pairs");
+    let mut reports = Vec::new();
+    if dir.exists() {
+        let mut paths: Vec<PathBuf> = std::fs::read_dir(&dir)
+            .map_err(|e| io_err(&dir, e))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|x| x == "json"))
+            .collect();
+        paths.sort();
+        for p in paths {
+            let text = std::fs::read_to_string(&p).map_err(|e| io_err(&p, e))?;
+            let r: PairReport = serde_json::from_str(&text).map_err(|e| io_err(&p, e))?;
+            reports.push(r);
+        }
+    }
+    let demonstrations = reports.iter().map(|r| r.demonstrations).sum();
+    let transfer_attempts: usize = reports.iter().map(|r| r.transfer_attempts).sum();
+    let transfer_successes: usize = reports.iter().map(|r| r.transfer_successes).sum();
+    let manifest = AlignManifest {
+        format: ALIGN_FORMAT.into(),
+        pairs: reports.len(),
+        demonstrations,
+        transfer_attempts,
+        transfer_successes,
+        transfer_ratio: if transfer_attempts == 0 {
+            0.0
+        } else {
+            transfer_successes as f64 / transfer_attempts as f64
+        },
+        rows: demonstrations + transfer_successes,
+        config: config.clone(),
+    };
+    write_atomic(
+        &out.join("align_manifest.json"),
+        &serde_json::to_string_pretty(&manifest).expect("plain data"),
+    )?;
+    Ok(manifest)
+}

@@ -1,0 +1,39 @@
+//! Errors of the transfer stage.
+
+/// Everything that can go wrong in demonstrations and transfer.
+#[derive(Debug, thiserror::Error)]
+pub enum TransferError {
+    /// An object id is not in the pool, or its shape could not be built.
+    /// Fix: use an id from `opendexgrasp objects list`.
+    #[error("object {id}: {reason}")]
+    Object { id: String, reason: String },
+    /// A configuration value is out of range. Fix: use a value in the stated range.
+    #[error("config field `{field}` = {value}: expected {expected}")]
+    BadConfig {
+        field: &'static str,
+        value: String,
+        expected: &'static str,
+    },
+    /// A demonstration file is unreadable or malformed. Fix: follow the format in
+    /// `docs/DATASET.md` (demonstration import).
+    #[error("demonstration file {path}: {reason}")]
+    DemoFile { path: String, reason: String },
+    /// Training or evaluating the DeepSDF decoder failed (non-finite loss, no samples).
+    #[error("DeepSDF ({what}): {reason}")]
+    DeepSdf { what: String, reason: String },
+    /// Synthesis, kinematics or simulation failed underneath.
+    #[error("{stage}: {reason}")]
+    Stage { stage: &'static str, reason: String },
+    /// Reading or writing an output file failed.
+    #[error("{path}: {reason}")]
+    Io { path: String, reason: String },
+}
+
+impl TransferError {
+    pub(crate) fn stage(stage: &'static str, e: impl std::fmt::Display) -> Self {
+        TransferError::Stage {
+            stage,
+            reason: e.to_string(),
+        }
+    }
+}
