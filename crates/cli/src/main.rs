@@ -28,6 +28,8 @@ enum Command {
     Synth(cmd::synth::Args),
     /// DexGraspBench interoperability: its grasp records and its verdicts.
     Peer(cmd::peer::Args),
+    /// Grasps for an object and an instruction from a trained checkpoint (JSON + PNGs).
+    Grasp(cmd::grasp::Args),
 }
 
 /// Exit codes: 0 success, 1 an error while running, 2 bad usage (clap's own).
@@ -40,6 +42,7 @@ fn main() -> ExitCode {
         Command::Sim(a) => cmd::sim::run(a),
         Command::Synth(a) => cmd::synth::run(a),
         Command::Peer(a) => cmd::peer::run(a),
+        Command::Grasp(a) => cmd::grasp::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

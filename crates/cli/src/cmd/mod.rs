@@ -6,3 +6,4 @@ pub mod objects;
 pub mod peer;
 pub mod sim;
 pub mod synth;
+pub mod grasp;

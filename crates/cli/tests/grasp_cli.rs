@@ -1,0 +1,339 @@
+//! End-to-end tests of `opendexgrasp grasp` on a tiny checkpoint trained here by odg-train.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::{Arc, OnceLock};
+
+use odg_model::config::OdgModelConfig;
+use odg_train::batch::TrainingExample;
+use odg_train::config::{StageConfig, TrainConfig};
+use odg_train::trainer::{TrainData, TrainOptions, train};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_opendexgrasp"))
+}
+
+/// A 3-step tiny checkpoint (shared by the tests of this file).
+fn tiny_checkpoint() -> &'static Path {
+    static DIR: OnceLock<(tempfile::TempDir, PathBuf)> = OnceLock::new();
+    &DIR.get_or_init(|| {
+        let minilm = odg_core::paths::minilm_dir();
+        assert!(
+            minilm.join("model.safetensors").exists(),
+            "{} missing: run bash scripts/setup",
+            minilm.display()
+        );
+        let mc = OdgModelConfig::tiny_for_tests();
+        let view_len = 3 * 3 * 16 * 16;
+        let ex = |i: usize| TrainingExample {
+            object_id: format!("o{i}"),
+            points: Arc::new(
+                (0..mc.num_points * 6)
+                    .map(|k| ((k * 7 + i) % 13) as f32 / 200.0)
+                    .collect(),
+            ),
+            views: Arc::new(vec![0.5; view_len]),
+            instruction: "pour water from the mug".into(),
+            action: (0..31).map(|k| ((k + i) % 5) as f64 * 0.1).collect(),
+            affordance: None,
+        };
+        let mut tc = TrainConfig::small();
+        tc.batch_size = 2;
+        tc.coverage = StageConfig {
+            steps: 3,
+            warmup_steps: 1,
+            min_lr_ratio: 0.01,
+        };
+        tc.alignment = StageConfig {
+            steps: 0,
+            warmup_steps: 0,
+            min_lr_ratio: 0.01,
+        };
+        let tmp = tempfile::tempdir().expect("tempdir");
+        let out = train(
+            &mc,
+            &tc,
+            &TrainData {
+                coverage: (0..4).map(ex).collect(),
+                alignment: vec![],
+            },
+            &TrainOptions {
+                out_dir: tmp.path().to_path_buf(),
+                resume: false,
+                stop_after: None,
+                progress: false,
+                minilm_dir: minilm,
+            },
+        )
+        .expect("tiny training run");
+        let dir = out.checkpoint_dir;
+        (tmp, dir)
+    })
+    .1
+}
+
+fn grasp(args: &[&str]) -> std::process::Output {
+    bin()
+        .arg("grasp")
+        .arg("--model")
+        .arg(tiny_checkpoint())
+        .args(args)
+        .output()
+        .expect("runs")
+}
+
+#[test]
+fn grasp_writes_n_grasps_with_qpos_affordance_and_pngs() {
+    let out_dir = tempfile::tempdir().expect("tempdir");
+    let o = out_dir.path().to_str().expect("utf8");
+    let r = grasp(&[
+        "--object",
+        "mug/000",
+        "--instruction",
+        "pour water from the mug",
+        "-n",
+        "3",
+        "--seed",
+        "5",
+        "--out",
+        o,
+        "--png-px",
+        "64",
+    ]);
+    assert!(
+        r.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out_dir.path().join("grasps.json")).expect("json"),
+    )
+    .expect("parses");
+    let grasps = v["grasps"].as_array().expect("grasps");
+    assert_eq!(grasps.len(), 3);
+    for g in grasps {
+        assert_eq!(g["action"].as_array().expect("action").len(), 31);
+        assert!(!g["qpos"].as_array().expect("qpos").is_empty());
+        let png = out_dir.path().join(g["png"].as_str().expect("png name"));
+        assert!(std::fs::read(&png).expect("png").starts_with(b"\x89PNG"));
+    }
+    let aff = v["affordance"].as_array().expect("affordance");
+    assert_eq!(aff.len(), OdgModelConfig::tiny_for_tests().num_points);
+    assert!(
+        aff.iter()
+            .all(|a| (0.0..=1.0).contains(&a.as_f64().expect("number")))
+    );
+    // Same seed, same grasps; squeeze moves joints by at most 0.05 rad.
+    let again = tempfile::tempdir().expect("tempdir");
+    let r = grasp(&[
+        "--object",
+        "mug/000",
+        "--instruction",
+        "pour water from the mug",
+        "-n",
+        "3",
+        "--seed",
+        "5",
+        "--out",
+        again.path().to_str().expect("utf8"),
+        "--png-px",
+        "0",
+        "--squeeze",
+    ]);
+    assert!(
+        r.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    let w: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(again.path().join("grasps.json")).expect("json"),
+    )
+    .expect("parses");
+    let mut moved = 0;
+    for (a, b) in grasps.iter().zip(w["grasps"].as_array().expect("grasps")) {
+        let (a, b) = (
+            a["action"].as_array().expect("a"),
+            b["action"].as_array().expect("b"),
+        );
+        for k in 0..9 {
+            assert!(
+                (a[k].as_f64().expect("f") - b[k].as_f64().expect("f")).abs() < 1e-9,
+                "root changed by squeeze"
+            );
+        }
+        for k in 9..31 {
+            let d = (a[k].as_f64().expect("f") - b[k].as_f64().expect("f")).abs();
+            assert!(d <= 0.05 + 1e-9, "joint {k} moved {d}");
+            if d > 1e-6 {
+                moved += 1;
+            }
+        }
+    }
+    assert!(moved > 0, "squeeze moved no joint");
+}
+
+#[test]
+fn to_frame_moves_the_root_and_keeps_the_joints() {
+    let a = tempfile::tempdir().expect("tempdir");
+    let frame = a.path().join("t.json");
+    std::fs::write(
+        &frame,
+        r#"{"translation_m": [0.5, 0.0, 0.2], "rotation_wxyz": [1, 0, 0, 0]}"#,
+    )
+    .expect("write");
+    let base = a.path().join("base");
+    let obj = a.path().join("obj");
+    for (dir, extra) in [
+        (&obj, vec![]),
+        (&base, vec!["--to-frame", frame.to_str().expect("utf8")]),
+    ] {
+        let mut args = vec![
+            "--object",
+            "mug/000",
+            "--instruction",
+            "pour water",
+            "-n",
+            "2",
+            "--out",
+            dir.to_str().expect("utf8"),
+            "--png-px",
+            "0",
+        ];
+        args.extend(extra);
+        let r = grasp(&args);
+        assert!(
+            r.status.success(),
+            "stderr: {}",
+            String::from_utf8_lossy(&r.stderr)
+        );
+    }
+    let read = |d: &Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(d.join("grasps.json")).expect("json"))
+            .expect("parses")
+    };
+    let (o, b) = (read(&obj), read(&base));
+    assert_eq!(b["frame"], "base");
+    let (ga, gb) = (&o["grasps"][0]["action"], &b["grasps"][0]["action"]);
+    for (k, off) in [(0usize, 0.5), (1, 0.0), (2, 0.2)] {
+        let d = gb[k].as_f64().expect("f") - ga[k].as_f64().expect("f");
+        assert!(
+            (d - off).abs() < 1e-9,
+            "translation {k} moved {d}, expected {off}"
+        );
+    }
+    for k in 3..31 {
+        assert!((gb[k].as_f64().expect("f") - ga[k].as_f64().expect("f")).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn bad_inputs_get_clear_errors() {
+    let d = tempfile::tempdir().expect("tempdir");
+    let o = d.path().join("out");
+    let o = o.to_str().expect("utf8");
+    let long = "x".repeat(10_000);
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (
+            vec![
+                "--object".into(),
+                "mug/000".into(),
+                "--instruction".into(),
+                "".into(),
+            ],
+            "instruction is empty",
+        ),
+        (
+            vec![
+                "--object".into(),
+                "mug/000".into(),
+                "--instruction".into(),
+                long,
+            ],
+            "10000 characters",
+        ),
+        (
+            vec![
+                "--object".into(),
+                "no_such_object".into(),
+                "--instruction".into(),
+                "lift".into(),
+            ],
+            "no_such_object",
+        ),
+    ];
+    for (args, needle) in cases {
+        let mut all = args.clone();
+        all.extend(["--out".to_string(), o.to_string()]);
+        let r = grasp(&all.iter().map(String::as_str).collect::<Vec<_>>());
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert!(
+            !r.status.success() && err.contains(needle),
+            "{args:?}: {err}"
+        );
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    // A mesh with no faces.
+    let empty = d.path().join("points_only.obj");
+    std::fs::write(&empty, "v 0 0 0\nv 1 0 0\nv 0 1 0\n").expect("write");
+    let r = grasp(&[
+        "--object",
+        empty.to_str().expect("utf8"),
+        "--instruction",
+        "lift",
+        "--out",
+        o,
+    ]);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(!r.status.success() && err.contains("no faces"), "{err}");
+    // A mesh whose vertices (hence point cloud) hold NaN.
+    let nan = d.path().join("nan.obj");
+    std::fs::write(&nan, "v 0 0 0\nv 0.1 0 0\nv 0 nan 0\nf 1 2 3\n").expect("write");
+    let r = grasp(&[
+        "--object",
+        nan.to_str().expect("utf8"),
+        "--instruction",
+        "lift",
+        "--out",
+        o,
+    ]);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        !r.status.success()
+            && (err.contains("non-finite") || err.contains("NaN") || err.contains("nan")),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    // A checkpoint whose model.json is another configuration.
+    let other = d.path().join("other");
+    std::fs::create_dir_all(&other).expect("mkdir");
+    std::fs::copy(
+        tiny_checkpoint().join("model.safetensors"),
+        other.join("model.safetensors"),
+    )
+    .expect("copy");
+    let mut meta: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(tiny_checkpoint().join("model.json")).expect("meta"),
+    )
+    .expect("json");
+    meta["config"]["dit"]["hidden_size"] = serde_json::json!(48);
+    std::fs::write(other.join("model.json"), meta.to_string()).expect("write");
+    let r = bin()
+        .args([
+            "grasp",
+            "--model",
+            other.to_str().expect("utf8"),
+            "--object",
+            "mug/000",
+            "--instruction",
+            "lift",
+            "--out",
+            o,
+        ])
+        .output()
+        .expect("runs");
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        !r.status.success() && err.contains("another model configuration"),
+        "{err}"
+    );
+}
