@@ -28,6 +28,12 @@ enum Command {
     Synth(cmd::synth::Args),
     /// DexGraspBench interoperability: its grasp records and its verdicts.
     Peer(cmd::peer::Args),
+    /// Annotate Scale grasps {functional, descriptions[5], instructions[5]}: a VLM, or the offline stand-in for one.
+    Annotate(cmd::annotate::Args),
+    /// Build the OpenDex-Scale dataset (Parquet, views, manifest) and print its Table 1 statistics.
+    Dataset(cmd::dataset::Args),
+    /// Render the dataset's object and grasp views to PNG (software rasteriser).
+    Render(cmd::render::Args),
     /// Grasps for an object and an instruction from a trained checkpoint (JSON + PNGs).
     Grasp(cmd::grasp::Args),
 }
@@ -42,6 +48,9 @@ fn main() -> ExitCode {
         Command::Sim(a) => cmd::sim::run(a),
         Command::Synth(a) => cmd::synth::run(a),
         Command::Peer(a) => cmd::peer::run(a),
+        Command::Annotate(a) => cmd::annotate::run(a),
+        Command::Dataset(a) => cmd::dataset::run(a),
+        Command::Render(a) => cmd::render::run(a),
         Command::Grasp(a) => cmd::grasp::run(a),
     };
     match result {

@@ -49,3 +49,73 @@ pub fn approach_grasp(hand: &HandContext, object: &ObjectContext, approach: Vect
     }
     at(far)
 }
+
+/// Five fixture grasps of `object` (approach directions −x, +y, −z, −x rolled, oblique;
+/// flexions 0.25–0.6; 2 mm clearance) as Scale rows with `seed`; energies and simulation
+/// fields are placeholders (0 / success), since nothing was optimised or simulated.
+pub fn fixture_records(hand: &HandContext, object: &ObjectContext, seed: u64) -> Vec<odg_synth::shard::GraspRecord> {
+    let dirs = [
+        (Vector3::new(-1.0, 0.0, 0.0), 0.0, 0.45),
+        (Vector3::new(0.0, 1.0, 0.0), 0.5, 0.35),
+        (Vector3::new(0.0, 0.0, -1.0), 1.0, 0.5),
+        (Vector3::new(-1.0, 0.0, 0.0), 1.57, 0.6),
+        (Vector3::new(-0.3, 0.0, -1.0), 0.3, 0.25),
+    ];
+    dirs.iter()
+        .enumerate()
+        .map(|(i, (d, roll, flex))| {
+            let v: [f64; odg_core::ACTION_DIM] = approach_grasp(hand, object, *d, *roll, *flex, 0.002)
+                .to_vec()
+                .try_into()
+                .expect("an action has ACTION_DIM numbers");
+            odg_synth::shard::GraspRecord {
+                object_id: object.asset.id.clone(),
+                category: object.asset.category.clone(),
+                grasp_index: i as u32,
+                seed,
+                grasp: v,
+                pregrasp: v,
+                squeeze: v,
+                energy_total: 0.0,
+                energy_force_closure: 0.0,
+                energy_distance_m: 0.0,
+                energy_penetration_object_m: 0.0,
+                energy_penetration_hand_m: 0.0,
+                energy_self_penetration_m: 0.0,
+                energy_joint_limits_rad: 0.0,
+                penetration_depth_m: 0.0,
+                contact_links: vec![],
+                contact_parts: vec![],
+                contact_shares: vec![],
+                sim_paper_success: true,
+                sim_paper_displacement_m: 0.0,
+                sim_six_success: false,
+                sim_six_directions_passed: 0,
+            }
+        })
+        .collect()
+}
+
+/// Writes `records` of one object as a Scale shard + summary in `dir` (the layout
+/// `opendexgrasp synth` writes).
+pub fn write_scale_shard(dir: &std::path::Path, records: &[odg_synth::shard::GraspRecord]) -> Result<(), crate::DataError> {
+    let first = records.first().ok_or_else(|| crate::DataError::BadInput { path: dir.to_path_buf(), reason: "no records to write".into() })?;
+    let summary = odg_synth::shard::ObjectSummary {
+        object_id: first.object_id.clone(),
+        category: first.category.clone(),
+        seed: first.seed,
+        candidates: records.len(),
+        passed_energy: records.len(),
+        passed_depth: records.len(),
+        passed_sim: records.len(),
+        kept: records.len(),
+        yield_fraction: 1.0,
+        six_direction_success_rate: None,
+        mean_penetration_depth_m: None,
+        seconds: 0.0,
+        no_grasp_reason: Some("fixture grasps (odg_data::fixtures), not synthesised".into()),
+        stage_seconds: Default::default(),
+    };
+    std::fs::create_dir_all(dir).map_err(crate::DataError::io(dir))?;
+    odg_synth::shard::write_object(dir, records, &summary, || {}).map_err(|e| crate::DataError::BadInput { path: dir.to_path_buf(), reason: e.to_string() })
+}

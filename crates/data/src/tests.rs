@@ -3,13 +3,11 @@
 
 use crate::annotations::{AnnotateOptions, Annotator, annotate_scale, read_annotations, store_path};
 use crate::dataset::{BuildOptions, Dataset, build_dataset};
-use crate::fixtures::approach_grasp;
 use crate::scene::{GraspScene, HandContext, ObjectContext, grasp_key};
-use nalgebra::Vector3;
 use odg_annotate::test_server::{Reply, ScriptedServer};
 use odg_annotate::{OfflineAnnotator, VlmClient, VlmConfig, link_anatomy};
 use odg_objects::ObjectPool;
-use odg_synth::shard::{GraspRecord, ObjectSummary, write_object};
+use odg_synth::shard::GraspRecord;
 use std::path::Path;
 use std::sync::OnceLock;
 
@@ -30,71 +28,13 @@ pub(crate) fn object() -> &'static ObjectContext {
     O.get_or_init(|| ObjectContext::try_new(pool().asset(OBJECT).unwrap()).unwrap())
 }
 
-/// Fixture grasps from several directions and flexions.
-pub(crate) fn fixture_records() -> Vec<GraspRecord> {
-    let dirs = [
-        (Vector3::new(-1.0, 0.0, 0.0), 0.0, 0.45),
-        (Vector3::new(0.0, 1.0, 0.0), 0.5, 0.35),
-        (Vector3::new(0.0, 0.0, -1.0), 1.0, 0.5),
-        (Vector3::new(-1.0, 0.0, 0.0), 1.57, 0.6),
-        (Vector3::new(-0.3, 0.0, -1.0), 0.3, 0.25),
-    ];
-    dirs.iter()
-        .enumerate()
-        .map(|(i, (d, roll, flex))| {
-            let a = approach_grasp(hand(), object(), *d, *roll, *flex, 0.002);
-            let v = a.to_vec();
-            GraspRecord {
-                object_id: OBJECT.into(),
-                category: "mug".into(),
-                grasp_index: i as u32,
-                seed: 7,
-                grasp: v.clone().try_into().unwrap(),
-                pregrasp: v.clone().try_into().unwrap(),
-                squeeze: v.try_into().unwrap(),
-                energy_total: 0.0,
-                energy_force_closure: 0.0,
-                energy_distance_m: 0.0,
-                energy_penetration_object_m: 0.0,
-                energy_penetration_hand_m: 0.0,
-                energy_self_penetration_m: 0.0,
-                energy_joint_limits_rad: 0.0,
-                penetration_depth_m: 0.0,
-                contact_links: vec![],
-                contact_parts: vec![],
-                contact_shares: vec![],
-                sim_paper_success: true,
-                sim_paper_displacement_m: 0.0,
-                sim_six_success: false,
-                sim_six_directions_passed: 3,
-            }
-        })
-        .collect()
-}
-
 pub(crate) fn write_scale(dir: &Path, records: &[GraspRecord]) {
-    let summary = ObjectSummary {
-        object_id: OBJECT.into(),
-        category: "mug".into(),
-        seed: 7,
-        candidates: records.len(),
-        passed_energy: records.len(),
-        passed_depth: records.len(),
-        passed_sim: records.len(),
-        kept: records.len(),
-        yield_fraction: 1.0,
-        six_direction_success_rate: None,
-        mean_penetration_depth_m: None,
-        seconds: 0.0,
-        no_grasp_reason: None,
-        stage_seconds: Default::default(),
-    };
-    write_object(dir, records, &summary, || {}).unwrap();
+    crate::fixtures::write_scale_shard(dir, records).unwrap();
 }
 
 fn records() -> &'static Vec<GraspRecord> {
     static R: OnceLock<Vec<GraspRecord>> = OnceLock::new();
-    R.get_or_init(fixture_records)
+    R.get_or_init(|| crate::fixtures::fixture_records(hand(), object(), 7))
 }
 
 #[test]

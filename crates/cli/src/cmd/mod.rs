@@ -7,3 +7,6 @@ pub mod peer;
 pub mod sim;
 pub mod synth;
 pub mod grasp;
+pub mod annotate;
+pub mod dataset;
+pub mod render;
