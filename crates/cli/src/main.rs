@@ -26,6 +26,8 @@ enum Command {
     Sim(cmd::sim::Args),
     /// OpenDex-Scale grasp synthesis over the object pool.
     Synth(cmd::synth::Args),
+    /// OpenDex-Align: curated demonstrations and DeepSDF category-level transfer into Align shards.
+    Transfer(cmd::transfer::Args),
     /// DexGraspBench interoperability: its grasp records and its verdicts.
     Peer(cmd::peer::Args),
     /// Annotate Scale grasps {functional, descriptions[5], instructions[5]}: a VLM, or the offline stand-in for one.
@@ -47,6 +49,7 @@ fn main() -> ExitCode {
         Command::Objects(a) => cmd::objects::run(a),
         Command::Sim(a) => cmd::sim::run(a),
         Command::Synth(a) => cmd::synth::run(a),
+        Command::Transfer(a) => cmd::transfer::run(a),
         Command::Peer(a) => cmd::peer::run(a),
         Command::Annotate(a) => cmd::annotate::run(a),
         Command::Dataset(a) => cmd::dataset::run(a),

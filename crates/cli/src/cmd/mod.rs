@@ -10,3 +10,4 @@ pub mod grasp;
 pub mod annotate;
 pub mod dataset;
 pub mod render;
+pub mod transfer;

@@ -1,0 +1,216 @@
+//! `opendexgrasp transfer`: OpenDex-Align — transfer demonstrations through a DeepSDF shape
+//! space per category-size pair into Align shards (docs/TRANSFER.md), and `transfer demos`,
+//! the built-in curated synthetic demonstrations.
+
+use anyhow::{Context, Result, bail};
+use clap::Subcommand;
+use odg_objects::{CategorySizePair, ObjectPool, PartRole};
+use odg_transfer::align::{pair_finished, pair_stem, run_pair, write_manifest};
+use odg_transfer::demos::{DEMO_FORMAT, DemoConfig, DemoFile, DemoPose, Demonstration, curate_demos, read_demo_file};
+use odg_transfer::{TransferConfig, prepare};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+/// Flags of `transfer`.
+#[derive(clap::Args, Debug)]
+#[command(
+    args_conflicts_with_subcommands = true,
+    subcommand_negates_reqs = true,
+    long_about = "Transfer demonstrations to the other instances of their category-size pair \
+        (OakInk's eight steps): SDF samples, a DeepSDF auto-decoder per pair (burn, CPU), a \
+        reconstruction check (Chamfer distance), latent interpolation in 10 steps, contact \
+        extraction and tracking through the interpolated shapes, refinement on the target, a \
+        300-step MuJoCo settle and a validation filter (paper-protocol success, depth, ≥ 70 % \
+        of contacts on the same part). Writes OUT/demo/ and OUT/transfer/ (Scale-schema \
+        Parquet shards), OUT/pairs/<category>__<size>.json per finished pair (reruns skip \
+        finished pairs) and OUT/align_manifest.json (the counts `dataset stats` reads); then \
+        annotates both shard folders with the offline annotator unless --no-annotate.\n\n\
+        `transfer demos --out DIR` writes the built-in demonstrations: CURATED SYNTHETIC \
+        grasps (odg-synth, initial poses on the use part, six-direction success, depth < 1 mm, \
+        ≥ 70 % of contacts on the use part), not teleoperation."
+)]
+pub struct Args {
+    #[command(subcommand)]
+    command: Option<TransferCommand>,
+    /// Folder of demonstration files (`*.json`, format opendexgrasp-demos/1).
+    #[arg(long, required = true)]
+    demos: Option<PathBuf>,
+    /// Output folder (created if absent).
+    #[arg(long, required = true)]
+    out: Option<PathBuf>,
+    /// Only these pairs (`can/small mug/large`); default all pairs with demonstrations.
+    #[arg(long, num_args = 1..)]
+    pairs: Vec<String>,
+    /// Transfer to at most this many targets per pair (default: all non-test instances).
+    #[arg(long)]
+    max_targets: Option<usize>,
+    /// Settings as JSON (`TransferConfig`, unknown keys rejected).
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Run seed.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Skip the annotation of the written shards.
+    #[arg(long)]
+    no_annotate: bool,
+}
+
+#[derive(Subcommand, Debug)]
+enum TransferCommand {
+    /// Write the built-in curated synthetic demonstrations (one file per pair, resumable).
+    Demos(DemosArgs),
+}
+
+#[derive(clap::Args, Debug)]
+struct DemosArgs {
+    /// Output folder.
+    #[arg(long)]
+    out: PathBuf,
+    /// Only these pairs (`can/small`); default all.
+    #[arg(long, num_args = 1..)]
+    pairs: Vec<String>,
+    /// Demonstrations per pair.
+    #[arg(long, default_value_t = 10)]
+    per_pair: usize,
+    /// Synthesis rounds per pair before giving up on more.
+    #[arg(long, default_value_t = 3)]
+    max_rounds: usize,
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+}
+
+fn select_pairs(pool: &ObjectPool, names: &[String]) -> Result<Vec<CategorySizePair>> {
+    let all: Vec<CategorySizePair> = pool.pairs().into_iter().cloned().collect();
+    if names.is_empty() {
+        return Ok(all);
+    }
+    names
+        .iter()
+        .map(|n| {
+            all.iter()
+                .find(|p| format!("{}/{}", p.category, p.size_class.as_str()) == *n)
+                .cloned()
+                .with_context(|| format!("--pairs {n:?}: expected <category>/<size class> of the pool, e.g. can/small (see `opendexgrasp objects list`)"))
+        })
+        .collect()
+}
+
+fn hand() -> Result<odg_synth::SynthHand<odg_hand::HandModel>> {
+    let h = odg_hand::HandModel::try_shadow_default().context("loading the Shadow Hand (run bash scripts/setup)")?;
+    odg_synth::adapters::hand::synth_hand(h).context("preparing the hand")
+}
+
+/// Runs `transfer`.
+pub fn run(args: Args) -> Result<()> {
+    if let Some(TransferCommand::Demos(d)) = args.command {
+        return run_demos(d);
+    }
+    let demos_dir = args.demos.expect("clap requires --demos");
+    let out = args.out.expect("clap requires --out");
+    let config: TransferConfig = match &args.config {
+        Some(p) => serde_json::from_str(&std::fs::read_to_string(p).with_context(|| format!("reading --config {}", p.display()))?)
+            .with_context(|| format!("--config {}: not a TransferConfig", p.display()))?,
+        None => TransferConfig::default(),
+    };
+    let pool = ObjectPool::builtin();
+    let hand = hand()?;
+    let model = odg_hand::HandModel::try_shadow_default().context("loading the Shadow Hand")?;
+    if !demos_dir.is_dir() {
+        bail!("--demos {}: not a folder of demonstration files", demos_dir.display());
+    }
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&demos_dir)
+        .with_context(|| format!("reading --demos {}", demos_dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "json") && !p.to_string_lossy().ends_with(".yield.json"))
+        .collect();
+    files.sort();
+    if files.is_empty() {
+        bail!("--demos {}: no *.json demonstration files", demos_dir.display());
+    }
+    let mut by_object: BTreeMap<String, Vec<odg_core::GraspAction>> = BTreeMap::new();
+    for f in &files {
+        let file = read_demo_file(f, &model)?;
+        for (i, d) in file.demonstrations.iter().enumerate() {
+            pool.info(&d.object_id).with_context(|| format!("{}: demonstrations[{i}].object_id {:?} is not in the pool", f.display(), d.object_id))?;
+            let a = d.try_action(&model).map_err(anyhow::Error::msg)?;
+            by_object.entry(d.object_id.clone()).or_default().push(a);
+        }
+    }
+    let wanted = select_pairs(&pool, &args.pairs)?;
+    std::fs::create_dir_all(&out).with_context(|| format!("creating --out {}", out.display()))?;
+    for (object, demos) in &by_object {
+        let Some(pair) = wanted.iter().find(|p| p.instance_ids.contains(object)) else { continue };
+        let mut pair = pair.clone();
+        pair.representative_id = object.clone();
+        if pair_finished(&out, &pair) {
+            println!("{}: finished earlier, skipped", pair_stem(&pair));
+            continue;
+        }
+        let r = run_pair(&hand, &pool, &pair, demos, &config, &out, args.seed, args.max_targets)
+            .with_context(|| format!("transferring the demonstrations of {object}"))?;
+        let worst = r.chamfer_m.values().fold(0.0f64, |m, v| m.max(*v));
+        println!(
+            "{}: {} demos → {} targets, {}/{} transfers kept, DeepSDF Chamfer ≤ {:.2} mm, {:.0} s",
+            pair_stem(&pair), r.demonstrations, r.targets.len(), r.transfer_successes, r.transfer_attempts, 1e3 * worst, r.seconds
+        );
+    }
+    let m = write_manifest(&out, &config)?;
+    println!(
+        "align: {} pairs, {} demonstrations, {} transfer attempts, {} kept (ratio {:.3})",
+        m.pairs, m.demonstrations, m.transfer_attempts, m.transfer_successes, m.transfer_ratio
+    );
+    if !args.no_annotate {
+        let hand_ctx = odg_data::HandContext::try_shadow_default().context("loading the Shadow Hand")?;
+        for sub in ["demo", "transfer"] {
+            let dir = out.join(sub);
+            let options = odg_data::AnnotateOptions::new(odg_data::Annotator::Offline(odg_annotate::OfflineAnnotator { seed: args.seed, ..Default::default() }));
+            let rep = odg_data::annotate_scale(&dir, &pool, &hand_ctx, &options).with_context(|| format!("annotating {}", dir.display()))?;
+            println!("annotated {}: {rep:?}", dir.display());
+        }
+    }
+    Ok(())
+}
+
+fn run_demos(args: DemosArgs) -> Result<()> {
+    let pool = ObjectPool::builtin();
+    let hand = hand()?;
+    std::fs::create_dir_all(&args.out).with_context(|| format!("creating --out {}", args.out.display()))?;
+    let config = DemoConfig { per_pair: args.per_pair, max_rounds: args.max_rounds, ..DemoConfig::default() };
+    for pair in select_pairs(&pool, &args.pairs)? {
+        let stem = pair_stem(&pair);
+        let path = args.out.join(format!("{stem}.json"));
+        if path.exists() {
+            println!("{stem}: written earlier, skipped");
+            continue;
+        }
+        let use_parts: Vec<String> = pool.category(&pair.category)?.parts.iter().filter(|p| p.role == PartRole::Use).map(|p| p.name.clone()).collect();
+        let mut object = match prepare(&pool, &pair.representative_id, args.seed) {
+            Ok(o) => o,
+            Err(e) => {
+                println!("{stem}: skipped ({e})");
+                continue;
+            }
+        };
+        let c = curate_demos(&hand, &mut object, &use_parts, &config, &odg_synth::pipeline::SynthConfig::default(), args.seed)?;
+        let file = DemoFile {
+            format: DEMO_FORMAT.into(),
+            demonstrations: c.records.iter().map(|r| Demonstration {
+                object_id: r.object_id.clone(),
+                pose: DemoPose::Action(r.grasp.to_vec()),
+                instructions: vec![],
+                provenance: "curated-synthetic".into(),
+            }).collect(),
+        };
+        let yield_path = args.out.join(format!("{stem}.yield.json"));
+        std::fs::write(&yield_path, serde_json::to_string_pretty(&serde_json::json!({
+            "pair": stem, "representative_id": pair.representative_id, "kept": c.records.len(),
+            "wanted": args.per_pair, "candidates": c.candidates, "rounds": c.rounds, "use_parts": use_parts,
+        }))?).with_context(|| format!("writing {}", yield_path.display()))?;
+        let tmp = args.out.join(format!("{stem}.json.part"));
+        std::fs::write(&tmp, serde_json::to_string_pretty(&file)?).with_context(|| format!("writing {}", tmp.display()))?;
+        std::fs::rename(&tmp, &path).with_context(|| format!("writing {}", path.display()))?;
+        println!("{stem}: {} of {} curated demonstrations on {} from {} candidates", c.records.len(), args.per_pair, pair.representative_id, c.candidates);
+    }
+    Ok(())
+}
+
