@@ -46,8 +46,8 @@ fn offline_annotation_is_resumable_and_says_it_is_a_stand_in() {
     let text = String::from_utf8_lossy(&again.stdout);
     assert!(text.contains("annotated 0 grasp(s)") && text.contains(&format!("{n} already annotated")), "{text}");
     let help = bin().args(["annotate", "--help"]).output().unwrap();
-    let help = String::from_utf8_lossy(&help.stdout).split_whitespace().collect::<Vec<_>>().join(" ");
-    assert!(help.contains("STAND-IN FOR A VLM"), "{help}");
+    let help = String::from_utf8_lossy(&help.stdout).split_whitespace().collect::<Vec<_>>().join(" ").to_lowercase();
+    assert!(help.contains("offline stand-in for a vlm"), "{help}");
     std::fs::remove_dir_all(&dir).ok();
 }
 
