@@ -16,6 +16,8 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
+    /// The paper's metrics on the test samples (resumable) and `eval report` tables.
+    Eval(cmd::eval::Args),
     /// Inspect the hand model (joints, limits, links, point sets).
     Hand(cmd::hand::Args),
     /// Penetration depth, intersection volume and contacts of grasps against a mesh.
@@ -45,6 +47,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Hand(a) => cmd::hand::run(a),
+        Command::Eval(a) => cmd::eval::run(a),
         Command::Metrics(a) => cmd::metrics::run(a),
         Command::Objects(a) => cmd::objects::run(a),
         Command::Sim(a) => cmd::sim::run(a),

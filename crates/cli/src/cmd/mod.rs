@@ -1,6 +1,7 @@
 //! One module per subcommand group; each group has its own `bench` subcommand where it has
 //! figures for docs/BENCHMARKS.md.
 pub mod hand;
+pub mod eval;
 pub mod metrics;
 pub mod objects;
 pub mod peer;

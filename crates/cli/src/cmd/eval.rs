@@ -1,0 +1,176 @@
+//! `opendexgrasp eval`: the paper's metrics on the test samples, resumable; `eval report`:
+//! the paper-style tables from result folders.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result, bail};
+use clap::Subcommand;
+use odg_core::grasp_file::ParsedGrasp;
+use odg_eval::run::{GraspSource, RunSettings, run_eval};
+use odg_eval::samples::Sample;
+use odg_eval::samples::{SplitSel, build_samples, default_instructions, read_instructions};
+
+/// Flags of `eval`.
+#[derive(clap::Args, Debug)]
+#[command(
+    args_conflicts_with_subcommands = true,
+    long_about = "Evaluate a checkpoint on the test samples (3 test instances per test category, \
+        each with its category's instructions, or those of --instructions): per sample, --trials \
+        grasps; SIV (cm³, 1 mm voxels), penetration depth (cm), SR / SD under the paper's MuJoCo \
+        protocol, SR under the six-direction protocol, style diversity, functional alignment \
+        (share of grasps with >= 70% of contacts on the target part and none on an avoid part: \
+        an objective stand-in for the paper's GPT-5 and human scores), seconds per grasp.\n\
+        One JSON line per sample goes to DIR/results.jsonl as it completes; rerunning the same \
+        command resumes. `eval report DIR...` writes the tables."
+)]
+pub struct Args {
+    #[command(subcommand)]
+    command: Option<EvalCommand>,
+    #[command(flatten)]
+    run: RunArgs,
+}
+
+#[derive(Subcommand, Debug)]
+enum EvalCommand {
+    /// Markdown and LaTeX tables (functional / non-functional × seen / unseen) from result folders.
+    Report(ReportArgs),
+}
+
+#[derive(clap::Args, Debug)]
+struct RunArgs {
+    /// Checkpoint folder (model.json + model.safetensors); default models/default.
+    #[arg(long)]
+    model: Option<PathBuf>,
+    /// func-seen, func-unseen, nonfunc-seen, nonfunc-unseen or all.
+    #[arg(long, default_value = "all")]
+    split: String,
+    /// Grasps per sample (the paper: 10).
+    #[arg(long, default_value_t = 10)]
+    trials: usize,
+    /// Output folder (run.json, results.jsonl).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// JSONL of external instructions: {"category", "instruction", "target_part" | "target_role": "use"}.
+    #[arg(long)]
+    instructions: Option<PathBuf>,
+    /// Base seed of the sampler.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Evaluate only the first N samples (quick checks).
+    #[arg(long)]
+    max_samples: Option<usize>,
+    /// Do not give the grasps the paper's squeezing refinement in simulation.
+    #[arg(long)]
+    no_squeeze: bool,
+}
+
+#[derive(clap::Args, Debug)]
+struct ReportArgs {
+    /// Result folders written by `opendexgrasp eval --out DIR` (one table row each).
+    #[arg(required = true)]
+    dirs: Vec<PathBuf>,
+    /// Where results.md, results.tex and results.json go (default: the first folder).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+/// The trained model through `odg-infer` (views rendered from the mesh, as `opendexgrasp
+/// grasp` does); with `squeeze`, each grasp's simulation squeeze target is the paper's
+/// squeezing refinement.
+struct InferSource {
+    generator: odg_infer::Generator,
+    limits_rad: Vec<(f64, f64)>,
+    squeeze: bool,
+    cached: Option<(String, odg_infer::ObjectInput, Vec<f32>)>,
+}
+
+impl GraspSource for InferSource {
+    fn name(&self) -> String {
+        self.generator.dir.display().to_string()
+    }
+    fn generate(&mut self, sample: &Sample, n: usize, seed: u64) -> std::result::Result<Vec<ParsedGrasp>, String> {
+        if self.cached.as_ref().is_none_or(|(id, _, _)| id != &sample.object_id) {
+            let obj = odg_infer::ObjectInput::from_pool(&sample.object_id, self.generator.num_points()).map_err(|e| e.to_string())?;
+            let views = odg_infer::render_views(&obj, self.generator.view_size_px()).map_err(|e| e.to_string())?;
+            self.cached = Some((sample.object_id.clone(), obj, views));
+        }
+        let (_, obj, views) = self.cached.as_ref().expect("filled above");
+        let generated = self.generator.generate(obj, views, &sample.instruction, n, seed).map_err(|e| e.to_string())?;
+        Ok(generated
+            .actions
+            .into_iter()
+            .map(|a| ParsedGrasp {
+                squeeze: self.squeeze.then(|| odg_infer::squeeze(&a, &self.limits_rad)),
+                grasp: a,
+                pregrasp: None,
+            })
+            .collect())
+    }
+}
+
+/// Runs `eval`.
+pub fn run(a: Args) -> Result<()> {
+    match a.command {
+        Some(EvalCommand::Report(r)) => report(r),
+        None => evaluate(a.run),
+    }
+}
+
+fn evaluate(a: RunArgs) -> Result<()> {
+    let Some(out) = a.out.clone() else {
+        bail!("--out DIR is required (results.jsonl and run.json are written there)");
+    };
+    let split = SplitSel::try_parse(&a.split).context("--split")?;
+    if a.trials == 0 || a.trials > 256 {
+        bail!("--trials {}: expected 1 to 256 grasps per sample", a.trials);
+    }
+    let pool = odg_objects::pool::ObjectPool::builtin();
+    let instructions = match &a.instructions {
+        Some(p) => read_instructions(p, &pool).context("--instructions")?,
+        None => default_instructions(&pool),
+    };
+    let mut samples = build_samples(&pool, split, &instructions);
+    if let Some(n) = a.max_samples {
+        samples.truncate(n);
+    }
+    if samples.is_empty() {
+        bail!("no test samples for --split {} with these instructions (their categories are outside the split)", a.split);
+    }
+    let model_dir = a.model.clone().unwrap_or_else(|| odg_core::paths::repo_root().join("models/default"));
+    if !model_dir.join("model.json").exists() {
+        bail!("no checkpoint at {} (model.json missing): pass --model DIR with a folder written by the trainer", model_dir.display());
+    }
+    let generator = odg_infer::Generator::load(&model_dir).with_context(|| format!("loading the checkpoint {}", model_dir.display()))?;
+    let hand = odg_hand::HandModel::try_shadow_default().context("loading the Shadow Hand (run bash scripts/setup)")?;
+    let mut source = InferSource {
+        generator,
+        limits_rad: hand.joint_limits_rad().to_vec(),
+        squeeze: !a.no_squeeze,
+        cached: None,
+    };
+    let settings = RunSettings {
+        source: source.name(),
+        trials: a.trials,
+        seed: a.seed,
+        squeeze: !a.no_squeeze,
+    };
+    let outcome = run_eval(&mut source, &samples, &settings, &out, true).context("evaluating")?;
+    eprintln!(
+        "{} samples evaluated, {} already done; results in {}",
+        outcome.evaluated,
+        outcome.skipped,
+        outcome.results_path.display()
+    );
+    let rows = odg_eval::report::write_report(&[out.as_path()], &out).context("writing the tables")?;
+    print!("{}", odg_eval::report::markdown(&rows));
+    Ok(())
+}
+
+fn report(r: ReportArgs) -> Result<()> {
+    let out = r.out.clone().unwrap_or_else(|| r.dirs[0].clone());
+    let dirs: Vec<&std::path::Path> = r.dirs.iter().map(|d| d.as_path()).collect();
+    let rows = odg_eval::report::write_report(&dirs, &out).context("eval report")?;
+    print!("{}", odg_eval::report::markdown(&rows));
+    eprintln!("wrote {}/results.md, results.tex, results.json", out.display());
+    Ok(())
+}
