@@ -408,7 +408,7 @@ impl Generator {
 /// limit, thumb into opposition), never past them nor past a joint limit.
 pub fn squeeze(action: &GraspAction, limits_rad: &[(f64, f64)]) -> GraspAction {
     let close = odg_sim::demo::demo_closing_targets();
-    let mut out = action.clone();
+    let mut out = *action;
     for j in 0..out.joints_rad.len() {
         let q = out.joints_rad[j];
         let d = close[j] - q;
