@@ -135,7 +135,11 @@ fn a_curated_demo_transfers_to_another_instance_of_its_pair() {
             share_on(r, &use_parts) >= 0.7 && r.penetration_depth_m < 0.001 && r.sim_six_success
         );
     }
-    let config = TransferConfig::default();
+    // A shorter DeepSDF schedule than the default keeps the test fast; the transfer must still
+    // keep its contacts on the same part and hold in simulation.
+    let mut config = TransferConfig::default();
+    config.deepsdf.steps = 250;
+    config.deepsdf.batch = 2048;
     let shapes = fit_pair(&pool, &ids, &config, 1).unwrap();
     let target_id = ids.iter().find(|i| **i != p.representative_id).unwrap();
     let target = prepare(&pool, target_id, 0).unwrap();
