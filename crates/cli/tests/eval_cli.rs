@@ -136,6 +136,10 @@ fn bad_input_is_named() {
     assert!(!r.status.success());
     assert!(String::from_utf8_lossy(&r.stderr).contains("no results.jsonl"));
 
+    let r = eval(&["--max-samples", "0", "--out", o]);
+    assert!(!r.status.success());
+    assert!(String::from_utf8_lossy(&r.stderr).contains("--max-samples 0"));
+
     let r = eval(&["--trials", "0", "--out", o]);
     assert!(!r.status.success());
     assert!(String::from_utf8_lossy(&r.stderr).contains("--trials 0"));

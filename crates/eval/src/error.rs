@@ -6,7 +6,9 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum EvalError {
     /// The split name is not one of the five accepted ones. Fix: pass one of them.
-    #[error("unknown split {0:?}: expected func-seen, func-unseen, nonfunc-seen, nonfunc-unseen or all")]
+    #[error(
+        "unknown split {0:?}: expected func-seen, func-unseen, nonfunc-seen, nonfunc-unseen or all"
+    )]
     UnknownSplit(String),
     /// A file could not be read or written. Fix: check the path and permissions.
     #[error("{path}: {source}")]
@@ -43,7 +45,9 @@ pub enum EvalError {
     Hand(String),
     /// The output folder holds results of a run with other settings (model, trials, seed,
     /// squeeze). Fix: use a new --out folder, or the same settings to resume.
-    #[error("{path}: this folder holds a run with {found}; this run has {expected} (use another --out, or the same settings to resume)")]
+    #[error(
+        "{path}: this folder holds a run with {found}; this run has {expected} (use another --out, or the same settings to resume)"
+    )]
     RunMismatch {
         path: PathBuf,
         found: String,

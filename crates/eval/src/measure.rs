@@ -2,7 +2,9 @@
 
 use odg_core::GraspAction;
 use odg_core::math::Point3;
-use odg_geom::metrics::{ContactSummary, HandGeometry, LinkSolid, MetricsConfig, MetricsObject, grasp_metrics};
+use odg_geom::metrics::{
+    ContactSummary, HandGeometry, LinkSolid, MetricsConfig, MetricsObject, grasp_metrics,
+};
 use odg_hand::HandModel;
 use odg_hand::points::{ContactCandidatesConfig, HandPoints, SurfacePointsConfig};
 use serde::{Deserialize, Serialize};
@@ -56,25 +58,50 @@ impl EvalHand {
                 .map_err(|e| EvalError::Hand(format!("solid of link {}: {e}", link.name)))?;
             solids.push((i, s));
         }
-        Ok(EvalHand { model, surface, keypoints, solids })
+        Ok(EvalHand {
+            model,
+            surface,
+            keypoints,
+            solids,
+        })
     }
 
     /// The posed hand in the object frame.
     pub fn geometry(&self, action: &GraspAction) -> std::result::Result<HandGeometry, String> {
-        let pose = self.model.forward(action).map_err(|e| format!("forward kinematics: {e}"))?;
+        let pose = self
+            .model
+            .forward(action)
+            .map_err(|e| format!("forward kinematics: {e}"))?;
         let mut surface_points = self.surface.posed(&pose);
         for (i, link) in self.model.links().iter().enumerate() {
             let t = pose.object_from_link[i];
-            surface_points.extend(link.surface_mesh.vertices.iter().map(|v| t * Point3::from(*v)));
+            surface_points.extend(
+                link.surface_mesh
+                    .vertices
+                    .iter()
+                    .map(|v| t * Point3::from(*v)),
+            );
         }
-        let solids = self.solids.iter().map(|(i, s)| s.posed(&pose.object_from_link[*i])).collect();
-        let mut by_link: Vec<(String, Vec<Point3>)> =
-            self.model.links().iter().map(|l| (l.name.clone(), Vec::new())).collect();
+        let solids = self
+            .solids
+            .iter()
+            .map(|(i, s)| s.posed(&pose.object_from_link[*i]))
+            .collect();
+        let mut by_link: Vec<(String, Vec<Point3>)> = self
+            .model
+            .links()
+            .iter()
+            .map(|l| (l.name.clone(), Vec::new()))
+            .collect();
         for (&l, p) in self.keypoints.link.iter().zip(self.keypoints.posed(&pose)) {
             by_link[l].1.push(p);
         }
         by_link.retain(|(_, p)| !p.is_empty());
-        Ok(HandGeometry { surface_points, solids, link_keypoints: by_link })
+        Ok(HandGeometry {
+            surface_points,
+            solids,
+            link_keypoints: by_link,
+        })
     }
 
     /// PD, SIV, contacts and alignment of one grasp.
@@ -100,7 +127,10 @@ impl EvalHand {
 
 /// Contacting keypoints summed over links, per part.
 pub fn contacts_per_part(c: &ContactSummary) -> Vec<(String, usize)> {
-    c.parts.iter().map(|p| (p.part.clone(), p.links.iter().map(|l| l.contacting).sum())).collect()
+    c.parts
+        .iter()
+        .map(|p| (p.part.clone(), p.links.iter().map(|l| l.contacting).sum()))
+        .collect()
 }
 
 /// Functional alignment of one grasp: it touches the object, no contact is on an avoid part,
@@ -110,13 +140,20 @@ pub fn is_aligned(contacts: &[(String, usize)], target: &Target, avoid_parts: &[
     if total == 0 {
         return false;
     }
-    if contacts.iter().any(|(p, n)| *n > 0 && avoid_parts.contains(p)) {
+    if contacts
+        .iter()
+        .any(|(p, n)| *n > 0 && avoid_parts.contains(p))
+    {
         return false;
     }
     match target {
         Target::Any => true,
         Target::Parts(parts) => {
-            let on: usize = contacts.iter().filter(|(p, _)| parts.contains(p)).map(|(_, n)| n).sum();
+            let on: usize = contacts
+                .iter()
+                .filter(|(p, _)| parts.contains(p))
+                .map(|(_, n)| n)
+                .sum();
             on as f64 >= ALIGN_MIN_TARGET_SHARE * total as f64
         }
     }
@@ -126,11 +163,20 @@ pub fn is_aligned(contacts: &[(String, usize)], target: &Target, avoid_parts: &[
 pub fn pair_distance(a: &GraspAction, b: &GraspAction) -> std::result::Result<f64, String> {
     let ra = a.try_rotation().map_err(|e| e.to_string())?;
     let rb = b.try_rotation().map_err(|e| e.to_string())?;
-    let dt: f64 = (0..3).map(|k| (a.translation_m[k] - b.translation_m[k]).powi(2)).sum::<f64>().sqrt();
+    let dt: f64 = (0..3)
+        .map(|k| (a.translation_m[k] - b.translation_m[k]).powi(2))
+        .sum::<f64>()
+        .sqrt();
     let rel = ra.transpose() * rb;
     // ‖Log(R)‖ is the rotation angle: acos((tr R − 1) / 2), clamped against round-off.
     let angle = ((rel.trace() - 1.0) / 2.0).clamp(-1.0, 1.0).acos();
-    let dq: f64 = a.joints_rad.iter().zip(&b.joints_rad).map(|(x, y)| (x - y).powi(2)).sum::<f64>().sqrt();
+    let dq: f64 = a
+        .joints_rad
+        .iter()
+        .zip(&b.joints_rad)
+        .map(|(x, y)| (x - y).powi(2))
+        .sum::<f64>()
+        .sqrt();
     Ok((dt + angle + dq) / 3.0)
 }
 
@@ -168,7 +214,9 @@ mod tests {
         let expected = (0.5 + 0.6 + 0.1 * 22f64.sqrt()) / 3.0;
         assert!((pair_distance(&a, &b).expect("valid") - expected).abs() < 1e-9);
         assert!(pair_distance(&a, &a).expect("valid").abs() < 1e-7);
-        let div = style_diversity(&[a.clone(), b.clone(), a.clone()]).expect("valid").expect("3 grasps");
+        let div = style_diversity(&[a.clone(), b.clone(), a.clone()])
+            .expect("valid")
+            .expect("3 grasps");
         assert!((div - 2.0 * expected / 3.0).abs() < 1e-7, "{div}");
         assert_eq!(style_diversity(&[a]).expect("valid"), None);
     }
@@ -177,10 +225,22 @@ mod tests {
     fn alignment_needs_seventy_percent_on_target_and_nothing_on_avoid() {
         let t = Target::Parts(vec!["handle".into()]);
         let avoid = vec!["blade".to_string()];
-        let c = |h: usize, b: usize, n: usize| vec![("handle".to_string(), h), ("blade".to_string(), b), ("neck".to_string(), n)];
+        let c = |h: usize, b: usize, n: usize| {
+            vec![
+                ("handle".to_string(), h),
+                ("blade".to_string(), b),
+                ("neck".to_string(), n),
+            ]
+        };
         assert!(is_aligned(&c(7, 0, 3), &t, &avoid));
-        assert!(!is_aligned(&c(6, 0, 4), &t, &avoid), "60% on target is not aligned");
-        assert!(!is_aligned(&c(10, 1, 0), &t, &avoid), "one contact on the blade");
+        assert!(
+            !is_aligned(&c(6, 0, 4), &t, &avoid),
+            "60% on target is not aligned"
+        );
+        assert!(
+            !is_aligned(&c(10, 1, 0), &t, &avoid),
+            "one contact on the blade"
+        );
         assert!(!is_aligned(&c(0, 0, 0), &t, &avoid), "no contact at all");
         assert!(is_aligned(&c(0, 0, 5), &Target::Any, &avoid));
         assert!(!is_aligned(&c(0, 2, 5), &Target::Any, &avoid));

@@ -41,19 +41,41 @@ pub fn aggregate(records: &[&SampleRecord]) -> GroupMetrics {
     let grasps: Vec<_> = records.iter().flat_map(|r| &r.grasps).collect();
     let geo: Vec<_> = grasps.iter().filter_map(|g| g.geometry.as_ref()).collect();
     let pct = |n: usize| (slots > 0).then(|| 100.0 * n as f64 / slots as f64);
-    let sd: Vec<f64> = grasps.iter().filter(|g| g.paper_success).filter_map(|g| g.paper_displacement_cm).collect();
+    let sd: Vec<f64> = grasps
+        .iter()
+        .filter(|g| g.paper_success)
+        .filter_map(|g| g.paper_displacement_cm)
+        .collect();
     GroupMetrics {
         samples: records.len(),
         failed_samples: records.iter().filter(|r| r.error.is_some()).count(),
         grasps: slots,
-        siv_cm3: mean(&geo.iter().map(|g| g.intersection_volume_cm3).collect::<Vec<_>>()),
-        pd_cm: mean(&geo.iter().map(|g| g.penetration_depth_cm).collect::<Vec<_>>()),
+        siv_cm3: mean(
+            &geo.iter()
+                .map(|g| g.intersection_volume_cm3)
+                .collect::<Vec<_>>(),
+        ),
+        pd_cm: mean(
+            &geo.iter()
+                .map(|g| g.penetration_depth_cm)
+                .collect::<Vec<_>>(),
+        ),
         sr_percent: pct(grasps.iter().filter(|g| g.paper_success).count()),
         sd_cm: mean(&sd),
         sr_six_dir_percent: pct(grasps.iter().filter(|g| g.six_dir_success).count()),
-        style_diversity: mean(&records.iter().filter_map(|r| r.style_diversity).collect::<Vec<_>>()),
+        style_diversity: mean(
+            &records
+                .iter()
+                .filter_map(|r| r.style_diversity)
+                .collect::<Vec<_>>(),
+        ),
         alignment_percent: pct(geo.iter().filter(|g| g.aligned).count()),
-        seconds_per_grasp: mean(&records.iter().filter_map(|r| r.seconds_per_grasp).collect::<Vec<_>>()),
+        seconds_per_grasp: mean(
+            &records
+                .iter()
+                .filter_map(|r| r.seconds_per_grasp)
+                .collect::<Vec<_>>(),
+        ),
     }
 }
 
@@ -71,19 +93,43 @@ pub fn method_row(dir: &Path) -> Result<MethodRow> {
         return Err(EvalError::NoResults(dir.into()));
     }
     let records = read_results(&path)?;
-    let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| dir.display().to_string());
+    let name = dir
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| dir.display().to_string());
     let groups = Group::ALL
         .iter()
         .map(|g| {
             let rs: Vec<&SampleRecord> = records.iter().filter(|r| r.group == *g).collect();
-            (g.name().to_string(), (!rs.is_empty()).then(|| aggregate(&rs)))
+            (
+                g.name().to_string(),
+                (!rs.is_empty()).then(|| aggregate(&rs)),
+            )
         })
         .collect();
     Ok(MethodRow { name, groups })
 }
 
-const COLS: [&str; 8] = ["SIV cm³ ↓", "PD cm ↓", "SR % ↑", "SD cm ↓", "SR6 % ↑", "Div ↑", "Align % ↑", "s/grasp"];
-const TEX_COLS: [&str; 8] = ["SIV$\\downarrow$", "PD$\\downarrow$", "SR$\\uparrow$", "SD$\\downarrow$", "SR6$\\uparrow$", "Div$\\uparrow$", "Align$\\uparrow$", "s/grasp"];
+const COLS: [&str; 8] = [
+    "SIV cm³ ↓",
+    "PD cm ↓",
+    "SR % ↑",
+    "SD cm ↓",
+    "SR6 % ↑",
+    "Div ↑",
+    "Align % ↑",
+    "s/grasp",
+];
+const TEX_COLS: [&str; 8] = [
+    "SIV$\\downarrow$",
+    "PD$\\downarrow$",
+    "SR$\\uparrow$",
+    "SD$\\downarrow$",
+    "SR6$\\uparrow$",
+    "Div$\\uparrow$",
+    "Align$\\uparrow$",
+    "s/grasp",
+];
 
 fn cells(m: &Option<GroupMetrics>) -> Vec<String> {
     let f = |v: Option<f64>, d: usize| v.map_or("–".to_string(), |x| format!("{x:.d$}"));
@@ -107,11 +153,27 @@ fn cells(m: &Option<GroupMetrics>) -> Vec<String> {
 pub fn markdown(rows: &[MethodRow]) -> String {
     let mut s = String::new();
     for (gi, g) in Group::ALL.iter().enumerate() {
-        s.push_str(&format!("### {}\n\n| method | samples | {} |\n|---|---|{}\n", g.name(), COLS.join(" | "), "---|".repeat(COLS.len())));
+        s.push_str(&format!(
+            "### {}\n\n| method | samples | {} |\n|---|---|{}\n",
+            g.name(),
+            COLS.join(" | "),
+            "---|".repeat(COLS.len())
+        ));
         for r in rows {
             let m = &r.groups[gi].1;
-            let n = m.as_ref().map_or("0".to_string(), |m| if m.failed_samples > 0 { format!("{} ({} failed)", m.samples, m.failed_samples) } else { m.samples.to_string() });
-            s.push_str(&format!("| {} | {} | {} |\n", r.name, n, cells(m).join(" | ")));
+            let n = m.as_ref().map_or("0".to_string(), |m| {
+                if m.failed_samples > 0 {
+                    format!("{} ({} failed)", m.samples, m.failed_samples)
+                } else {
+                    m.samples.to_string()
+                }
+            });
+            s.push_str(&format!(
+                "| {} | {} | {} |\n",
+                r.name,
+                n,
+                cells(m).join(" | ")
+            ));
         }
         s.push('\n');
     }
@@ -119,7 +181,11 @@ pub fn markdown(rows: &[MethodRow]) -> String {
 }
 
 fn tex_escape(s: &str) -> String {
-    s.replace('\\', "\\textbackslash{}").replace('_', "\\_").replace('%', "\\%").replace('&', "\\&").replace('#', "\\#")
+    s.replace('\\', "\\textbackslash{}")
+        .replace('_', "\\_")
+        .replace('%', "\\%")
+        .replace('&', "\\&")
+        .replace('#', "\\#")
 }
 
 /// The main table as LaTeX (booktabs): functional then non-functional blocks, each with seen
@@ -127,15 +193,29 @@ fn tex_escape(s: &str) -> String {
 pub fn latex(rows: &[MethodRow]) -> String {
     let mut s = String::new();
     for (title, gis) in [("Functional", [0usize, 1]), ("Non-functional", [2, 3])] {
-        s.push_str(&format!("% {title} categories\n\\begin{{tabular}}{{l{}}}\n\\toprule\n", "c".repeat(16)));
+        s.push_str(&format!(
+            "% {title} categories\n\\begin{{tabular}}{{l{}}}\n\\toprule\n",
+            "c".repeat(16)
+        ));
         s.push_str(&format!(" & \\multicolumn{{8}}{{c}}{{{title} seen}} & \\multicolumn{{8}}{{c}}{{{title} unseen}} \\\\\n"));
         s.push_str("\\cmidrule(lr){2-9}\\cmidrule(lr){10-17}\n");
-        s.push_str(&format!("Method & {} & {} \\\\\n\\midrule\n", TEX_COLS.join(" & "), TEX_COLS.join(" & ")));
+        s.push_str(&format!(
+            "Method & {} & {} \\\\\n\\midrule\n",
+            TEX_COLS.join(" & "),
+            TEX_COLS.join(" & ")
+        ));
         for r in rows {
             let mut c = cells(&r.groups[gis[0]].1);
             c.extend(cells(&r.groups[gis[1]].1));
-            let c: Vec<String> = c.into_iter().map(|x| if x == "–" { "--".into() } else { x }).collect();
-            s.push_str(&format!("{} & {} \\\\\n", tex_escape(&r.name), c.join(" & ")));
+            let c: Vec<String> = c
+                .into_iter()
+                .map(|x| if x == "–" { "--".into() } else { x })
+                .collect();
+            s.push_str(&format!(
+                "{} & {} \\\\\n",
+                tex_escape(&r.name),
+                c.join(" & ")
+            ));
         }
         s.push_str("\\bottomrule\n\\end{tabular}\n\n");
     }
@@ -144,7 +224,10 @@ pub fn latex(rows: &[MethodRow]) -> String {
 
 /// Reads `dirs` and writes `out/results.md`, `out/results.tex`, `out/results.json`.
 pub fn write_report(dirs: &[&Path], out: &Path) -> Result<Vec<MethodRow>> {
-    let rows = dirs.iter().map(|d| method_row(d)).collect::<Result<Vec<_>>>()?;
+    let rows = dirs
+        .iter()
+        .map(|d| method_row(d))
+        .collect::<Result<Vec<_>>>()?;
     let io = |p: &Path| {
         let p = p.to_path_buf();
         move |source| EvalError::Io { path: p, source }
@@ -153,7 +236,10 @@ pub fn write_report(dirs: &[&Path], out: &Path) -> Result<Vec<MethodRow>> {
     for (name, text) in [
         ("results.md", markdown(&rows)),
         ("results.tex", latex(&rows)),
-        ("results.json", serde_json::to_string_pretty(&rows).expect("rows serialise")),
+        (
+            "results.json",
+            serde_json::to_string_pretty(&rows).expect("rows serialise"),
+        ),
     ] {
         let p = out.join(name);
         std::fs::write(&p, text).map_err(io(&p))?;
@@ -170,7 +256,12 @@ mod tests {
     fn grasp(success: bool, disp: f64, six: bool, aligned: bool, siv: f64) -> GraspRecord {
         GraspRecord {
             action: vec![0.0; 31],
-            geometry: Some(GeometryMetrics { penetration_depth_cm: 0.5, intersection_volume_cm3: siv, contacts_per_part: vec![], aligned }),
+            geometry: Some(GeometryMetrics {
+                penetration_depth_cm: 0.5,
+                intersection_volume_cm3: siv,
+                contacts_per_part: vec![],
+                aligned,
+            }),
             paper_success: success,
             paper_displacement_cm: Some(disp),
             six_dir_success: six,
@@ -184,7 +275,10 @@ mod tests {
             category: "knife".into(),
             object_id: "knife/000".into(),
             instruction: "cut".into(),
-            group: Group { functional: true, seen: true },
+            group: Group {
+                functional: true,
+                seen: true,
+            },
             seed: 0,
             trials: 2,
             grasps,
@@ -196,19 +290,39 @@ mod tests {
 
     #[test]
     fn failed_samples_count_as_failed_grasps_and_sd_uses_successes_only() {
-        let a = record("a", vec![grasp(true, 1.0, true, true, 2.0), grasp(false, 30.0, false, false, 4.0)], None);
+        let a = record(
+            "a",
+            vec![
+                grasp(true, 1.0, true, true, 2.0),
+                grasp(false, 30.0, false, false, 4.0),
+            ],
+            None,
+        );
         let b = record("b", vec![], Some("simulator crashed".into()));
         let m = aggregate(&[&a, &b]);
         assert_eq!(m.grasps, 4);
         assert_eq!(m.failed_samples, 1);
         assert!((m.sr_percent.expect("sr") - 25.0).abs() < 1e-12);
         assert!((m.sr_six_dir_percent.expect("sr6") - 25.0).abs() < 1e-12);
-        assert!((m.sd_cm.expect("sd") - 1.0).abs() < 1e-12, "SD over successes only");
+        assert!(
+            (m.sd_cm.expect("sd") - 1.0).abs() < 1e-12,
+            "SD over successes only"
+        );
         assert!((m.siv_cm3.expect("siv") - 3.0).abs() < 1e-12);
         assert!((m.alignment_percent.expect("align") - 25.0).abs() < 1e-12);
-        let row = MethodRow { name: "odg_model".into(), groups: Group::ALL.iter().enumerate().map(|(i, g)| (g.name().into(), (i == 0).then(|| m.clone()))).collect() };
+        let row = MethodRow {
+            name: "odg_model".into(),
+            groups: Group::ALL
+                .iter()
+                .enumerate()
+                .map(|(i, g)| (g.name().into(), (i == 0).then(|| m.clone())))
+                .collect(),
+        };
         let md = markdown(std::slice::from_ref(&row));
-        assert!(md.contains("| odg_model | 2 (1 failed) | 3.00 | 0.50 | 25.0 | 1.00 | 25.0 |"), "{md}");
+        assert!(
+            md.contains("| odg_model | 2 (1 failed) | 3.00 | 0.50 | 25.0 | 1.00 | 25.0 |"),
+            "{md}"
+        );
         let tex = latex(&[row]);
         assert!(tex.contains("odg\\_model & 3.00 & 0.50 & 25.0"), "{tex}");
         assert!(tex.contains("Functional seen") && tex.contains("Non-functional unseen"));

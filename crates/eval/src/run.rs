@@ -29,7 +29,12 @@ pub trait GraspSource {
     fn name(&self) -> String;
     /// `n` grasps (object frame) for `sample`, seeded, each with the squeeze target (and
     /// pregrasp) the simulation should use, if any.
-    fn generate(&mut self, sample: &Sample, n: usize, seed: u64) -> std::result::Result<Vec<ParsedGrasp>, String>;
+    fn generate(
+        &mut self,
+        sample: &Sample,
+        n: usize,
+        seed: u64,
+    ) -> std::result::Result<Vec<ParsedGrasp>, String>;
 }
 
 /// Settings of a run (`run.json`); a resume must match them.
@@ -98,7 +103,12 @@ pub fn read_results(path: &Path) -> Result<Vec<SampleRecord>> {
     let text = match std::fs::read_to_string(path) {
         Ok(t) => t,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
-        Err(source) => return Err(EvalError::Io { path: path.into(), source }),
+        Err(source) => {
+            return Err(EvalError::Io {
+                path: path.into(),
+                source,
+            });
+        }
     };
     let lines: Vec<&str> = text.lines().collect();
     let mut out = Vec::new();
@@ -109,7 +119,13 @@ pub fn read_results(path: &Path) -> Result<Vec<SampleRecord>> {
         match serde_json::from_str::<SampleRecord>(l) {
             Ok(r) => out.push(r),
             Err(_) if i + 1 == lines.len() && !text.ends_with('\n') => {}
-            Err(e) => return Err(EvalError::BadResultLine { path: path.into(), line: i + 1, reason: e.to_string() }),
+            Err(e) => {
+                return Err(EvalError::BadResultLine {
+                    path: path.into(),
+                    line: i + 1,
+                    reason: e.to_string(),
+                });
+            }
         }
     }
     Ok(out)
@@ -134,12 +150,25 @@ fn object_ctx(pool: &ObjectPool, id: &str) -> ObjectCtx {
     let build = || -> std::result::Result<(MetricsObject, Simulator), String> {
         let asset = pool.asset(id).map_err(|e| e.to_string())?;
         let names = asset.parts.iter().map(|p| p.name.clone()).collect();
-        let labels = PartLabels { names, face_part: asset.face_parts.clone() };
-        let mo = MetricsObject::try_new(&asset.mesh, id, Some(labels), MetricsConfig::default().voxel_size_m).map_err(|e| format!("metrics solid: {e}"))?;
-        let sim = Simulator::try_new(&asset.mesh, &SimConfig::default()).map_err(|e| format!("simulator: {e}"))?;
+        let labels = PartLabels {
+            names,
+            face_part: asset.face_parts.clone(),
+        };
+        let mo = MetricsObject::try_new(
+            &asset.mesh,
+            id,
+            Some(labels),
+            MetricsConfig::default().voxel_size_m,
+        )
+        .map_err(|e| format!("metrics solid: {e}"))?;
+        let sim = Simulator::try_new(&asset.mesh, &SimConfig::default())
+            .map_err(|e| format!("simulator: {e}"))?;
         Ok((mo, sim))
     };
-    ObjectCtx { id: id.into(), metrics: build() }
+    ObjectCtx {
+        id: id.into(),
+        metrics: build(),
+    }
 }
 
 fn panic_text(p: Box<dyn std::any::Any + Send>) -> String {
@@ -160,15 +189,22 @@ fn eval_sample(
     settings: &RunSettings,
     seed: u64,
 ) -> std::result::Result<(Vec<GraspRecord>, Option<f64>, f64), String> {
-    let (mo, sim) = ctx.metrics.as_ref().map_err(|e| format!("object {}: {e}", ctx.id))?;
+    let (mo, sim) = ctx
+        .metrics
+        .as_ref()
+        .map_err(|e| format!("object {}: {e}", ctx.id))?;
     let started = Instant::now();
     let parsed = source.generate(sample, settings.trials, seed)?;
     let seconds_per_grasp = started.elapsed().as_secs_f64() / parsed.len().max(1) as f64;
     if parsed.len() != settings.trials {
-        return Err(format!("the source returned {} grasps, {} asked", parsed.len(), settings.trials));
+        return Err(format!(
+            "the source returned {} grasps, {} asked",
+            parsed.len(),
+            settings.trials
+        ));
     }
     let config = MetricsConfig::default();
-    let actions: Vec<GraspAction> = parsed.iter().map(|p| p.grasp.clone()).collect();
+    let actions: Vec<GraspAction> = parsed.iter().map(|p| p.grasp).collect();
     let sims = sim.evaluate_batch(&parsed, Protocol::Both);
     let mut grasps = Vec::with_capacity(actions.len());
     for (a, s) in actions.iter().zip(&sims) {
@@ -214,7 +250,11 @@ pub fn run_eval(
         let found = std::fs::read_to_string(&run_path).map_err(io(&run_path))?;
         let same = serde_json::from_str::<RunSettings>(&found).is_ok_and(|f| &f == settings);
         if !same {
-            return Err(EvalError::RunMismatch { path: run_path, found: found.trim().into(), expected });
+            return Err(EvalError::RunMismatch {
+                path: run_path,
+                found: found.trim().into(),
+                expected,
+            });
         }
     } else {
         std::fs::write(&run_path, format!("{expected}\n")).map_err(io(&run_path))?;
@@ -229,16 +269,28 @@ pub fn run_eval(
     }
     std::fs::write(&results_path, &text).map_err(io(&results_path))?;
     let done: HashSet<&str> = existing.iter().map(|r| r.key.as_str()).collect();
-    let todo: Vec<&Sample> = samples.iter().filter(|s| !done.contains(s.key.as_str())).collect();
+    let todo: Vec<&Sample> = samples
+        .iter()
+        .filter(|s| !done.contains(s.key.as_str()))
+        .collect();
     let skipped = samples.len() - todo.len();
-    let mut file = std::fs::OpenOptions::new().append(true).open(&results_path).map_err(io(&results_path))?;
+    let mut file = std::fs::OpenOptions::new()
+        .append(true)
+        .open(&results_path)
+        .map_err(io(&results_path))?;
     let hand = EvalHand::try_default()?;
     let pool = ObjectPool::builtin();
-    let bar = if progress { indicatif::ProgressBar::new(todo.len() as u64) } else { indicatif::ProgressBar::hidden() };
+    let bar = if progress {
+        indicatif::ProgressBar::new(todo.len() as u64)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
     bar.set_style(
-        indicatif::ProgressStyle::with_template("eval [{bar:30}] {pos}/{len} samples, eta {eta} {msg}")
-            .expect("the template is valid")
-            .progress_chars("=> "),
+        indicatif::ProgressStyle::with_template(
+            "eval [{bar:30}] {pos}/{len} samples, eta {eta} {msg}",
+        )
+        .expect("the template is valid")
+        .progress_chars("=> "),
     );
     let mut ctx: Option<ObjectCtx> = None;
     for sample in &todo {
@@ -248,7 +300,9 @@ pub fn run_eval(
         }
         let seed = settings.seed ^ fnv1a(&sample.key);
         let c = ctx.as_ref().expect("set above");
-        let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| eval_sample(source, &hand, c, sample, settings, seed)));
+        let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            eval_sample(source, &hand, c, sample, settings, seed)
+        }));
         let r = match r {
             Ok(r) => r,
             Err(p) => Err(format!("panic: {}", panic_text(p))),
@@ -270,12 +324,21 @@ pub fn run_eval(
             seconds_per_grasp,
             error,
         };
-        let line = format!("{}\n", serde_json::to_string(&rec).expect("record serialises"));
-        file.write_all(line.as_bytes()).and_then(|_| file.flush()).map_err(io(&results_path))?;
+        let line = format!(
+            "{}\n",
+            serde_json::to_string(&rec).expect("record serialises")
+        );
+        file.write_all(line.as_bytes())
+            .and_then(|_| file.flush())
+            .map_err(io(&results_path))?;
         bar.inc(1);
     }
     bar.finish_and_clear();
-    Ok(RunOutcome { results_path, evaluated: todo.len(), skipped })
+    Ok(RunOutcome {
+        results_path,
+        evaluated: todo.len(),
+        skipped,
+    })
 }
 
 #[cfg(test)]
@@ -294,7 +357,12 @@ mod tests {
         fn name(&self) -> String {
             "far-away".into()
         }
-        fn generate(&mut self, sample: &Sample, n: usize, seed: u64) -> std::result::Result<Vec<ParsedGrasp>, String> {
+        fn generate(
+            &mut self,
+            sample: &Sample,
+            n: usize,
+            seed: u64,
+        ) -> std::result::Result<Vec<ParsedGrasp>, String> {
             self.calls += 1;
             if self.panic_on.as_deref() == Some(sample.key.as_str()) {
                 panic!("simulated crash on {}", sample.key);
@@ -305,7 +373,11 @@ mod tests {
                         Vec3::new(0.4, 0.01 * i as f64, (seed % 7) as f64 * 0.001).into(),
                         UnitQuat::from_scaled_axis(Vec3::new(0.0, 0.0, 0.3 * i as f64)),
                     );
-                    ParsedGrasp { grasp: GraspAction::from_pose(&pose, [0.0; 22]), pregrasp: None, squeeze: None }
+                    ParsedGrasp {
+                        grasp: GraspAction::from_pose(&pose, [0.0; 22]),
+                        pregrasp: None,
+                        squeeze: None,
+                    }
                 })
                 .collect())
         }
@@ -322,8 +394,16 @@ mod tests {
     fn far_grasps_fail_everything_crashes_are_recorded_and_resume_skips_done_samples() {
         let samples = two_samples();
         let dir = tempfile::tempdir().expect("tempdir");
-        let settings = RunSettings { source: "far-away".into(), trials: 2, seed: 3, squeeze: false };
-        let mut src = FarAway { panic_on: Some(samples[1].key.clone()), calls: 0 };
+        let settings = RunSettings {
+            source: "far-away".into(),
+            trials: 2,
+            seed: 3,
+            squeeze: false,
+        };
+        let mut src = FarAway {
+            panic_on: Some(samples[1].key.clone()),
+            calls: 0,
+        };
         let out = run_eval(&mut src, &samples, &settings, dir.path(), false).expect("run");
         assert_eq!((out.evaluated, out.skipped), (2, 0));
         let recs = read_results(&out.results_path).expect("results");
@@ -333,21 +413,43 @@ mod tests {
         assert_eq!(ok.grasps.len(), 2);
         for g in &ok.grasps {
             assert_eq!(g.error, None);
-            assert!(!g.paper_success && !g.six_dir_success, "an open hand 40 cm away cannot hold the object");
+            assert!(
+                !g.paper_success && !g.six_dir_success,
+                "an open hand 40 cm away cannot hold the object"
+            );
             let geo = g.geometry.as_ref().expect("metrics");
-            assert!(geo.penetration_depth_cm.abs() < 1e-9 && geo.intersection_volume_cm3.abs() < 1e-9);
+            assert!(
+                geo.penetration_depth_cm.abs() < 1e-9 && geo.intersection_volume_cm3.abs() < 1e-9
+            );
             assert!(geo.contacts_per_part.is_empty() && !geo.aligned);
-            assert!(g.paper_displacement_cm.expect("displacement") > 20.0, "the object falls freely for 2 s");
+            assert!(
+                g.paper_displacement_cm.expect("displacement") > 20.0,
+                "the object falls freely for 2 s"
+            );
         }
         assert!(ok.style_diversity.expect("2 grasps") > 0.0);
         let crashed = &recs[1];
-        assert!(crashed.error.as_deref().is_some_and(|e| e.contains("simulated crash")), "{:?}", crashed.error);
+        assert!(
+            crashed
+                .error
+                .as_deref()
+                .is_some_and(|e| e.contains("simulated crash")),
+            "{:?}",
+            crashed.error
+        );
 
         // A kill mid-write leaves half a line: it is dropped and that sample redone.
         let text = std::fs::read_to_string(&out.results_path).expect("read");
         let first_len = text.find('\n').expect("a line") + 1;
-        std::fs::write(&out.results_path, format!("{}{}", &text[..first_len], &text[first_len..first_len + 40])).expect("write");
-        let mut src2 = FarAway { panic_on: None, calls: 0 };
+        std::fs::write(
+            &out.results_path,
+            format!("{}{}", &text[..first_len], &text[first_len..first_len + 40]),
+        )
+        .expect("write");
+        let mut src2 = FarAway {
+            panic_on: None,
+            calls: 0,
+        };
         let again = run_eval(&mut src2, &samples, &settings, dir.path(), false).expect("resume");
         assert_eq!((again.evaluated, again.skipped, src2.calls), (1, 1, 1));
         let recs = read_results(&again.results_path).expect("results");
@@ -355,8 +457,13 @@ mod tests {
         assert_eq!(recs[1].error, None, "redone without the crash");
 
         // Other settings in the same folder are refused, naming run.json.
-        let other = RunSettings { trials: 3, ..settings };
-        let e = run_eval(&mut src2, &samples, &other, dir.path(), false).expect_err("mismatch").to_string();
+        let other = RunSettings {
+            trials: 3,
+            ..settings
+        };
+        let e = run_eval(&mut src2, &samples, &other, dir.path(), false)
+            .expect_err("mismatch")
+            .to_string();
         assert!(e.contains("run.json") && e.contains("\"trials\":3"), "{e}");
     }
 }

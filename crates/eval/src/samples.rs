@@ -43,10 +43,34 @@ impl SplitSel {
     pub fn contains(self, group: Group) -> bool {
         match self {
             SplitSel::All => true,
-            SplitSel::FuncSeen => group == Group { functional: true, seen: true },
-            SplitSel::FuncUnseen => group == Group { functional: true, seen: false },
-            SplitSel::NonfuncSeen => group == Group { functional: false, seen: true },
-            SplitSel::NonfuncUnseen => group == Group { functional: false, seen: false },
+            SplitSel::FuncSeen => {
+                group
+                    == Group {
+                        functional: true,
+                        seen: true,
+                    }
+            }
+            SplitSel::FuncUnseen => {
+                group
+                    == Group {
+                        functional: true,
+                        seen: false,
+                    }
+            }
+            SplitSel::NonfuncSeen => {
+                group
+                    == Group {
+                        functional: false,
+                        seen: true,
+                    }
+            }
+            SplitSel::NonfuncUnseen => {
+                group
+                    == Group {
+                        functional: false,
+                        seen: false,
+                    }
+            }
         }
     }
 }
@@ -72,10 +96,22 @@ impl Group {
     }
     /// The four groups in table order.
     pub const ALL: [Group; 4] = [
-        Group { functional: true, seen: true },
-        Group { functional: true, seen: false },
-        Group { functional: false, seen: true },
-        Group { functional: false, seen: false },
+        Group {
+            functional: true,
+            seen: true,
+        },
+        Group {
+            functional: true,
+            seen: false,
+        },
+        Group {
+            functional: false,
+            seen: true,
+        },
+        Group {
+            functional: false,
+            seen: false,
+        },
     ];
 }
 
@@ -160,8 +196,15 @@ pub fn default_instructions(pool: &ObjectPool) -> Vec<CategoryInstruction> {
 /// "target_part"}` or `{"category", "instruction", "target_role": "use"}`; blank lines are
 /// skipped. Every error names the line.
 pub fn read_instructions(path: &Path, pool: &ObjectPool) -> Result<Vec<CategoryInstruction>> {
-    let text = std::fs::read_to_string(path).map_err(|source| EvalError::Io { path: path.into(), source })?;
-    let bad = |line: usize, reason: String| EvalError::BadInstructionLine { path: path.into(), line, reason };
+    let text = std::fs::read_to_string(path).map_err(|source| EvalError::Io {
+        path: path.into(),
+        source,
+    })?;
+    let bad = |line: usize, reason: String| EvalError::BadInstructionLine {
+        path: path.into(),
+        line,
+        reason,
+    };
     let mut out = Vec::new();
     for (i, raw) in text.lines().enumerate() {
         let line = i + 1;
@@ -169,31 +212,60 @@ pub fn read_instructions(path: &Path, pool: &ObjectPool) -> Result<Vec<CategoryI
             continue;
         }
         let l: InstructionLine = serde_json::from_str(raw).map_err(|e| bad(line, e.to_string()))?;
-        let cat = pool.category(&l.category).map_err(|e| bad(line, format!("category {:?}: {e}", l.category)))?;
+        let cat = pool
+            .category(&l.category)
+            .map_err(|e| bad(line, format!("category {:?}: {e}", l.category)))?;
         if l.instruction.trim().is_empty() {
             return Err(bad(line, "\"instruction\" is empty".into()));
         }
         let target = match (&l.target_part, &l.target_role) {
-            (Some(_), Some(_)) => return Err(bad(line, "give either \"target_part\" or \"target_role\", not both".into())),
-            (None, None) => return Err(bad(line, "missing \"target_part\" (a part name) or \"target_role\": \"use\"".into())),
+            (Some(_), Some(_)) => {
+                return Err(bad(
+                    line,
+                    "give either \"target_part\" or \"target_role\", not both".into(),
+                ));
+            }
+            (None, None) => {
+                return Err(bad(
+                    line,
+                    "missing \"target_part\" (a part name) or \"target_role\": \"use\"".into(),
+                ));
+            }
             (Some(p), None) => {
                 if !cat.parts.iter().any(|q| &q.name == p) {
                     let names: Vec<&str> = cat.parts.iter().map(|q| q.name.as_str()).collect();
-                    return Err(bad(line, format!("target_part {p:?} is not a part of {}: expected one of {names:?}", cat.name)));
+                    return Err(bad(
+                        line,
+                        format!(
+                            "target_part {p:?} is not a part of {}: expected one of {names:?}",
+                            cat.name
+                        ),
+                    ));
                 }
                 Target::Parts(vec![p.clone()])
             }
             (None, Some(r)) if r == "use" => {
-                let uses: Vec<String> = cat.parts.iter().filter(|q| q.role == PartRole::Use).map(|q| q.name.clone()).collect();
+                let uses: Vec<String> = cat
+                    .parts
+                    .iter()
+                    .filter(|q| q.role == PartRole::Use)
+                    .map(|q| q.name.clone())
+                    .collect();
                 if uses.is_empty() {
                     Target::Any
                 } else {
                     Target::Parts(uses)
                 }
             }
-            (None, Some(r)) => return Err(bad(line, format!("target_role {r:?}: expected \"use\""))),
+            (None, Some(r)) => {
+                return Err(bad(line, format!("target_role {r:?}: expected \"use\"")));
+            }
         };
-        out.push(CategoryInstruction { category: cat.name.clone(), instruction: l.instruction.clone(), target });
+        out.push(CategoryInstruction {
+            category: cat.name.clone(),
+            instruction: l.instruction.clone(),
+            target,
+        });
     }
     if out.is_empty() {
         return Err(bad(0, "no instructions in the file".into()));
@@ -203,14 +275,23 @@ pub fn read_instructions(path: &Path, pool: &ObjectPool) -> Result<Vec<CategoryI
 
 /// The samples: every test instance of every selected category × that category's
 /// instructions, in pool order (categories, then instances, then instructions).
-pub fn build_samples(pool: &ObjectPool, split: SplitSel, instructions: &[CategoryInstruction]) -> Vec<Sample> {
+pub fn build_samples(
+    pool: &ObjectPool,
+    split: SplitSel,
+    instructions: &[CategoryInstruction],
+) -> Vec<Sample> {
     let mut out = Vec::new();
     for c in pool.categories() {
         let group = group_of(c.functionality, c.exposure);
         if !split.contains(group) {
             continue;
         }
-        let avoid_parts: Vec<String> = c.parts.iter().filter(|p| p.role == PartRole::Avoid).map(|p| p.name.clone()).collect();
+        let avoid_parts: Vec<String> = c
+            .parts
+            .iter()
+            .filter(|p| p.role == PartRole::Avoid)
+            .map(|p| p.name.clone())
+            .collect();
         for inst in c.instances.iter().filter(|i| i.split == Split::Test) {
             for ins in instructions.iter().filter(|i| i.category == c.name) {
                 out.push(Sample {
@@ -238,14 +319,25 @@ mod tests {
         let ins = default_instructions(&pool);
         let samples = build_samples(&pool, SplitSel::All, &ins);
         for c in pool.categories() {
-            let n_inst: std::collections::BTreeSet<&str> =
-                samples.iter().filter(|s| s.category == c.name).map(|s| s.object_id.as_str()).collect();
-            assert_eq!(n_inst.len(), 3, "category {} should contribute its 3 test instances", c.name);
+            let n_inst: std::collections::BTreeSet<&str> = samples
+                .iter()
+                .filter(|s| s.category == c.name)
+                .map(|s| s.object_id.as_str())
+                .collect();
+            assert_eq!(
+                n_inst.len(),
+                3,
+                "category {} should contribute its 3 test instances",
+                c.name
+            );
         }
         let func_seen = build_samples(&pool, SplitSel::FuncSeen, &ins);
         assert!(!func_seen.is_empty());
         assert!(func_seen.iter().all(|s| s.group.functional && s.group.seen));
-        let knife = func_seen.iter().find(|s| s.category == "knife").expect("knife is func-seen");
+        let knife = func_seen
+            .iter()
+            .find(|s| s.category == "knife")
+            .expect("knife is func-seen");
         assert_eq!(knife.target, Target::Parts(vec!["handle".into()]));
         assert_eq!(knife.avoid_parts, vec!["blade".to_string()]);
     }
@@ -260,11 +352,23 @@ mod tests {
         assert_eq!(ins.len(), 2);
         assert_eq!(ins[0].target, Target::Parts(vec!["handle".into()]));
         for (text, needle) in [
-            ("{\"category\":\"knife\",\"instruction\":\"x\",\"target_part\":\"wheel\"}", "target_part \"wheel\""),
-            ("{\"category\":\"nosuch\",\"instruction\":\"x\",\"target_role\":\"use\"}", "nosuch"),
+            (
+                "{\"category\":\"knife\",\"instruction\":\"x\",\"target_part\":\"wheel\"}",
+                "target_part \"wheel\"",
+            ),
+            (
+                "{\"category\":\"nosuch\",\"instruction\":\"x\",\"target_role\":\"use\"}",
+                "nosuch",
+            ),
             ("{\"category\":\"knife\",\"instruction\":\"x\"}", "missing"),
-            ("{\"category\":\"knife\",\"instruction\":\"x\",\"target_role\":\"avoid\"}", "expected \"use\""),
-            ("{\"category\":\"knife\",\"instruction\":\"x\",\"target_role\":\"use\",\"extra\":1}", "unknown field"),
+            (
+                "{\"category\":\"knife\",\"instruction\":\"x\",\"target_role\":\"avoid\"}",
+                "expected \"use\"",
+            ),
+            (
+                "{\"category\":\"knife\",\"instruction\":\"x\",\"target_role\":\"use\",\"extra\":1}",
+                "unknown field",
+            ),
         ] {
             std::fs::write(&p, format!("\n{text}\n")).expect("write");
             let e = read_instructions(&p, &pool).expect_err(text).to_string();

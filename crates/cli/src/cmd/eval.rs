@@ -131,6 +131,9 @@ fn evaluate(a: RunArgs) -> Result<()> {
     };
     let mut samples = build_samples(&pool, split, &instructions);
     if let Some(n) = a.max_samples {
+        if n == 0 {
+            bail!("--max-samples 0: expected at least 1 (leave it out for every sample)");
+        }
         samples.truncate(n);
     }
     if samples.is_empty() {
@@ -154,6 +157,7 @@ fn evaluate(a: RunArgs) -> Result<()> {
         seed: a.seed,
         squeeze: !a.no_squeeze,
     };
+    eprintln!("{} samples × {} trials ({} split); results in {}", samples.len(), a.trials, a.split, out.display());
     let outcome = run_eval(&mut source, &samples, &settings, &out, true).context("evaluating")?;
     eprintln!(
         "{} samples evaluated, {} already done; results in {}",
