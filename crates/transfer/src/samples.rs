@@ -95,7 +95,7 @@ pub fn sample_sdf(
         points.push(p);
     }
     use rayon::prelude::*;
-    let signed_distance_m = points.par_iter().map(|p| signed_distance(p)).collect();
+    let signed_distance_m = points.par_iter().map(signed_distance).collect();
     Ok(SdfSamples {
         points,
         signed_distance_m,
