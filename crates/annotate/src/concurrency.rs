@@ -6,7 +6,11 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 /// Runs `f(i, &items[i])` for every item on at most `limit` threads (`limit` ≥ 1; 0 is taken
 /// as 1) and returns the results in item order. Jobs are taken in index order; results do
 /// not depend on the number of threads when `f` is deterministic per item.
-pub fn run_concurrent<T: Sync, R: Send>(items: &[T], limit: usize, f: impl Fn(usize, &T) -> R + Sync) -> Vec<R> {
+pub fn run_concurrent<T: Sync, R: Send>(
+    items: &[T],
+    limit: usize,
+    f: impl Fn(usize, &T) -> R + Sync,
+) -> Vec<R> {
     let limit = limit.max(1).min(items.len().max(1));
     let next = AtomicUsize::new(0);
     let results: Mutex<Vec<Option<R>>> = Mutex::new((0..items.len()).map(|_| None).collect());
@@ -19,7 +23,9 @@ pub fn run_concurrent<T: Sync, R: Send>(items: &[T], limit: usize, f: impl Fn(us
                         break;
                     }
                     let r = f(i, &items[i]);
-                    results.lock().expect("a worker panicked while holding the results")[i] = Some(r);
+                    results
+                        .lock()
+                        .expect("a worker panicked while holding the results")[i] = Some(r);
                 }
             });
         }

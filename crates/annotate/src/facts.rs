@@ -95,7 +95,11 @@ pub enum Segment {
 /// `lfmetacarpal` → palm); `None` for a name that names no finger (wrist, forearm).
 pub fn link_anatomy(link: &str) -> Option<(Finger, Segment)> {
     let short = link.rsplit(':').next().unwrap_or(link).to_ascii_lowercase();
-    let short = short.strip_prefix("rh_").or_else(|| short.strip_prefix("lh_")).unwrap_or(&short).to_string();
+    let short = short
+        .strip_prefix("rh_")
+        .or_else(|| short.strip_prefix("lh_"))
+        .unwrap_or(&short)
+        .to_string();
     if short.contains("palm") || short.contains("metacarpal") {
         return Some((Finger::Palm, Segment::Base));
     }
@@ -125,12 +129,30 @@ mod tests {
 
     #[test]
     fn shadow_link_names_map_to_fingers_and_segments() {
-        assert_eq!(link_anatomy("robot0:ffdistal"), Some((Finger::Index, Segment::Distal)));
-        assert_eq!(link_anatomy("robot0:thmiddle"), Some((Finger::Thumb, Segment::Middle)));
-        assert_eq!(link_anatomy("rh_lfmetacarpal"), Some((Finger::Palm, Segment::Base)));
-        assert_eq!(link_anatomy("robot0:palm"), Some((Finger::Palm, Segment::Base)));
-        assert_eq!(link_anatomy("robot0:rfknuckle"), Some((Finger::Ring, Segment::Base)));
-        assert_eq!(link_anatomy("robot0:mfproximal"), Some((Finger::Middle, Segment::Proximal)));
+        assert_eq!(
+            link_anatomy("robot0:ffdistal"),
+            Some((Finger::Index, Segment::Distal))
+        );
+        assert_eq!(
+            link_anatomy("robot0:thmiddle"),
+            Some((Finger::Thumb, Segment::Middle))
+        );
+        assert_eq!(
+            link_anatomy("rh_lfmetacarpal"),
+            Some((Finger::Palm, Segment::Base))
+        );
+        assert_eq!(
+            link_anatomy("robot0:palm"),
+            Some((Finger::Palm, Segment::Base))
+        );
+        assert_eq!(
+            link_anatomy("robot0:rfknuckle"),
+            Some((Finger::Ring, Segment::Base))
+        );
+        assert_eq!(
+            link_anatomy("robot0:mfproximal"),
+            Some((Finger::Middle, Segment::Proximal))
+        );
         assert_eq!(link_anatomy("robot0:forearm"), None);
     }
 }

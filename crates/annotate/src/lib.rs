@@ -28,8 +28,10 @@ pub mod vlm;
 
 pub use concurrency::run_concurrent;
 pub use error::AnnotateError;
-pub use facts::{Finger, GraspFacts, LinkContactFact, PartFact, PartRoleFact, Segment, link_anatomy};
-pub use offline::{GraspType, OfflineAnnotator, OFFLINE_ANNOTATOR_ID};
+pub use facts::{
+    Finger, GraspFacts, LinkContactFact, PartFact, PartRoleFact, Segment, link_anatomy,
+};
+pub use offline::{GraspType, OFFLINE_ANNOTATOR_ID, OfflineAnnotator};
 pub use prompt::{annotation_prompt, user_message_text};
 pub use record::AnnotationRecord;
 pub use schema::{Annotation, ITEMS_PER_LIST, parse_annotation, validate_annotation};

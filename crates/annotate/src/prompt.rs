@@ -10,7 +10,10 @@ pub fn annotation_prompt(instance_name: &str) -> String {
 /// The text part of the user message: the prompt, then the grasp's contact line
 /// (`Grasp on <object>: <part>: contacted by <link>(<pct>%), ...`).
 pub fn user_message_text(instance_name: &str, contact_text: &str) -> String {
-    format!("{}\n\nContact information:\n{contact_text}", annotation_prompt(instance_name))
+    format!(
+        "{}\n\nContact information:\n{contact_text}",
+        annotation_prompt(instance_name)
+    )
 }
 
 const PROMPT_TEMPLATE: &str = r#"Goal: Determine whether the grasp is functional, and generate 5 grasp descriptions and 5 corresponding functional instructions for the given right-hand grasp.
@@ -41,12 +44,22 @@ mod tests {
 
     #[test]
     fn prompt_names_the_instance_and_keeps_the_papers_sections() {
-        let p = user_message_text("mug", "Grasp on mug: handle: contacted by robot0:ffdistal(40%)");
+        let p = user_message_text(
+            "mug",
+            "Grasp on mug: handle: contacted by robot0:ffdistal(40%)",
+        );
         assert!(p.contains("robotic hand grasping a mug. The first three images"));
         for section in [
-            "Goal:", "Input:", "Interpretation:", "Constraints:", "Diversity requirement:",
-            "Functional Grasp Classification:", "Descriptions (grasp-focused):",
-            "Instructions (intent-focused):", "Length and style constraint (IMPORTANT):", "Output format:",
+            "Goal:",
+            "Input:",
+            "Interpretation:",
+            "Constraints:",
+            "Diversity requirement:",
+            "Functional Grasp Classification:",
+            "Descriptions (grasp-focused):",
+            "Instructions (intent-focused):",
+            "Length and style constraint (IMPORTANT):",
+            "Output format:",
         ] {
             assert!(p.contains(section), "missing {section}");
         }

@@ -25,10 +25,11 @@ pub struct Annotation {
 }
 
 const ENGLISH_FUNCTION_WORDS: &[&str] = &[
-    "the", "a", "an", "and", "or", "of", "to", "with", "on", "in", "into", "onto", "at", "by", "for", "from",
-    "its", "it", "this", "that", "is", "are", "while", "around", "over", "under", "between", "against",
-    "across", "up", "out", "off", "as", "using", "use", "without", "through", "toward", "towards", "then",
-    "so", "you", "your", "one", "two", "all", "both", "each", "other", "no", "not", "only",
+    "the", "a", "an", "and", "or", "of", "to", "with", "on", "in", "into", "onto", "at", "by",
+    "for", "from", "its", "it", "this", "that", "is", "are", "while", "around", "over", "under",
+    "between", "against", "across", "up", "out", "off", "as", "using", "use", "without", "through",
+    "toward", "towards", "then", "so", "you", "your", "one", "two", "all", "both", "each", "other",
+    "no", "not", "only",
 ];
 
 /// Parses a model's answer (JSON, optionally inside a Markdown code fence or surrounded by
@@ -38,26 +39,48 @@ pub fn parse_annotation(answer: &str) -> Result<Annotation, AnnotateError> {
     let end = answer.rfind('}');
     let body = match (start, end) {
         (Some(s), Some(e)) if e > s => &answer[s..=e],
-        _ => return Err(AnnotateError::NotJson(format!("no JSON object in {:?}", clip(answer)))),
+        _ => {
+            return Err(AnnotateError::NotJson(format!(
+                "no JSON object in {:?}",
+                clip(answer)
+            )));
+        }
     };
-    let value: serde_json::Value = serde_json::from_str(body).map_err(|e| AnnotateError::NotJson(format!("{e} in {:?}", clip(body))))?;
-    let obj = value.as_object().ok_or_else(|| AnnotateError::Schema("the answer is not a JSON object".into()))?;
+    let value: serde_json::Value = serde_json::from_str(body)
+        .map_err(|e| AnnotateError::NotJson(format!("{e} in {:?}", clip(body))))?;
+    let obj = value
+        .as_object()
+        .ok_or_else(|| AnnotateError::Schema("the answer is not a JSON object".into()))?;
     for k in obj.keys() {
         if !["functional", "descriptions", "instructions"].contains(&k.as_str()) {
-            return Err(AnnotateError::Schema(format!("unexpected field `{k}` (expected functional, descriptions, instructions)")));
+            return Err(AnnotateError::Schema(format!(
+                "unexpected field `{k}` (expected functional, descriptions, instructions)"
+            )));
         }
     }
     let functional = match obj.get("functional") {
         Some(serde_json::Value::Bool(b)) => *b,
-        Some(other) => return Err(AnnotateError::Schema(format!("`functional` is {other}, expected true or false"))),
+        Some(other) => {
+            return Err(AnnotateError::Schema(format!(
+                "`functional` is {other}, expected true or false"
+            )));
+        }
         None => return Err(AnnotateError::Schema("missing field `functional`".into())),
     };
     let list = |field: &'static str| -> Result<Vec<String>, AnnotateError> {
-        let v = obj.get(field).ok_or_else(|| AnnotateError::Schema(format!("missing field `{field}`")))?;
-        let arr = v.as_array().ok_or_else(|| AnnotateError::Schema(format!("`{field}` is not a list of strings")))?;
+        let v = obj
+            .get(field)
+            .ok_or_else(|| AnnotateError::Schema(format!("missing field `{field}`")))?;
+        let arr = v
+            .as_array()
+            .ok_or_else(|| AnnotateError::Schema(format!("`{field}` is not a list of strings")))?;
         arr.iter()
             .enumerate()
-            .map(|(i, x)| x.as_str().map(str::to_string).ok_or_else(|| AnnotateError::Schema(format!("`{field}[{i}]` is {x}, expected a string"))))
+            .map(|(i, x)| {
+                x.as_str().map(str::to_string).ok_or_else(|| {
+                    AnnotateError::Schema(format!("`{field}[{i}]` is {x}, expected a string"))
+                })
+            })
             .collect()
     };
     validate_annotation(Annotation {
@@ -78,7 +101,11 @@ pub fn validate_annotation(a: Annotation) -> Result<Annotation, AnnotateError> {
 
 fn clip(s: &str) -> String {
     let c: String = s.chars().take(120).collect();
-    if c.len() < s.len() { format!("{c}…") } else { c }
+    if c.len() < s.len() {
+        format!("{c}…")
+    } else {
+        c
+    }
 }
 
 /// Strips list markers (`-`, `*`, `•`, `1.`, `2)`) and surrounding quotes, collapses
@@ -138,14 +165,21 @@ fn validate_list(field: &'static str, items: &[String]) -> Result<Vec<String>, A
         };
         let words = text.split_whitespace().count();
         if words < 3 {
-            return Err(bad(format!("{words} words, expected one sentence of at least 3")));
+            return Err(bad(format!(
+                "{words} words, expected one sentence of at least 3"
+            )));
         }
         if words > 40 {
-            return Err(bad(format!("{words} words, expected one short sentence (at most 40)")));
+            return Err(bad(format!(
+                "{words} words, expected one short sentence (at most 40)"
+            )));
         }
         let chars: Vec<char> = text.chars().collect();
         for i in 0..chars.len().saturating_sub(2) {
-            if matches!(chars[i], '.' | '!' | '?') && chars[i + 1] == ' ' && chars[i + 2].is_alphabetic() {
+            if matches!(chars[i], '.' | '!' | '?')
+                && chars[i + 1] == ' '
+                && chars[i + 2].is_alphabetic()
+            {
                 return Err(bad("more than one sentence".into()));
             }
         }
@@ -155,23 +189,38 @@ fn validate_list(field: &'static str, items: &[String]) -> Result<Vec<String>, A
             text: text.clone(),
             reason,
         };
-        let foreign = text.chars().filter(|c| c.is_alphabetic() && !c.is_ascii_alphabetic()).count();
-        let latin_accents = text.chars().filter(|c| c.is_alphabetic() && !c.is_ascii() && (*c as u32) < 0x250).count();
+        let foreign = text
+            .chars()
+            .filter(|c| c.is_alphabetic() && !c.is_ascii_alphabetic())
+            .count();
+        let latin_accents = text
+            .chars()
+            .filter(|c| c.is_alphabetic() && !c.is_ascii() && (*c as u32) < 0x250)
+            .count();
         if foreign > latin_accents || foreign > 2 {
-            return Err(not_english(format!("{foreign} letters outside the English alphabet")));
+            return Err(not_english(format!(
+                "{foreign} letters outside the English alphabet"
+            )));
         }
         let lower = text.to_lowercase();
         let has_function_word = lower
             .split(|c: char| !c.is_ascii_alphabetic())
             .any(|w| ENGLISH_FUNCTION_WORDS.contains(&w));
         if !has_function_word {
-            return Err(not_english("no English function word (the, a, with, of, to, ...)".into()));
+            return Err(not_english(
+                "no English function word (the, a, with, of, to, ...)".into(),
+            ));
         }
         let key = normalised_for_distinctness(&text);
-        if let Some(j) = out.iter().position(|o| normalised_for_distinctness(o) == key) {
+        if let Some(j) = out
+            .iter()
+            .position(|o| normalised_for_distinctness(o) == key)
+        {
             return Err(AnnotateError::ItemCount {
                 field,
-                reason: format!("items {j} and {index} are the same sentence {text:?}; expected {ITEMS_PER_LIST} distinct items"),
+                reason: format!(
+                    "items {j} and {index} are the same sentence {text:?}; expected {ITEMS_PER_LIST} distinct items"
+                ),
             });
         }
         out.push(text);
@@ -208,9 +257,18 @@ pub(crate) mod tests {
     fn a_valid_answer_in_a_code_fence_is_cleaned() {
         let a = parse_annotation(&format!("Sure!\n```json\n{}\n```", valid_json(true))).unwrap();
         assert!(a.functional);
-        assert_eq!(a.descriptions[1], "The palm presses the handle while the fingers curl beneath it.");
-        assert_eq!(a.descriptions[2], "Whole-hand grip on the handle with the thumb across the shaft.");
-        assert_eq!(a.descriptions[3], "The handle sits deep in the palm, all fingers closed around it.");
+        assert_eq!(
+            a.descriptions[1],
+            "The palm presses the handle while the fingers curl beneath it."
+        );
+        assert_eq!(
+            a.descriptions[2],
+            "Whole-hand grip on the handle with the thumb across the shaft."
+        );
+        assert_eq!(
+            a.descriptions[3],
+            "The handle sits deep in the palm, all fingers closed around it."
+        );
     }
 
     fn with(edit: impl FnOnce(&mut serde_json::Value)) -> String {
@@ -221,8 +279,14 @@ pub(crate) mod tests {
 
     #[test]
     fn wrong_schema_language_count_and_duplicates_are_rejected() {
-        assert!(matches!(parse_annotation("I cannot help with that."), Err(AnnotateError::NotJson(_))));
-        assert!(matches!(parse_annotation("{\"functional\": tru"), Err(AnnotateError::NotJson(_))));
+        assert!(matches!(
+            parse_annotation("I cannot help with that."),
+            Err(AnnotateError::NotJson(_))
+        ));
+        assert!(matches!(
+            parse_annotation("{\"functional\": tru"),
+            Err(AnnotateError::NotJson(_))
+        ));
         let e = parse_annotation(&with(|v| v["functional"] = "yes".into())).unwrap_err();
         assert!(e.to_string().contains("`functional`"), "{e}");
         let e = parse_annotation(&with(|v| v["extra"] = 1.into())).unwrap_err();
@@ -231,19 +295,45 @@ pub(crate) mod tests {
             v.as_object_mut().unwrap().remove("instructions");
         }))
         .unwrap_err();
-        assert!(e.to_string().contains("missing field `instructions`"), "{e}");
+        assert!(
+            e.to_string().contains("missing field `instructions`"),
+            "{e}"
+        );
         let e = parse_annotation(&with(|v| {
             v["descriptions"].as_array_mut().unwrap().pop();
         }))
         .unwrap_err();
         assert!(e.to_string().contains("4 items, expected exactly 5"), "{e}");
-        let e = parse_annotation(&with(|v| v["instructions"][3] = "use this grip to SLICE bread on a cutting board!".into())).unwrap_err();
+        let e = parse_annotation(&with(|v| {
+            v["instructions"][3] = "use this grip to SLICE bread on a cutting board!".into()
+        }))
+        .unwrap_err();
         assert!(e.to_string().contains("items 0 and 3"), "{e}");
-        let e = parse_annotation(&with(|v| v["descriptions"][0] = "Une prise de force enveloppe la poignée avec quatre doigts.".into())).unwrap_err();
-        assert!(matches!(e, AnnotateError::NotEnglish { index: 0, .. }), "{e}");
-        let e = parse_annotation(&with(|v| v["instructions"][1] = "用这个握法切菜和切面包。".into())).unwrap_err();
-        assert!(matches!(e, AnnotateError::NotEnglish { index: 1, .. } | AnnotateError::BadItem { index: 1, .. }), "{e}");
-        let e = parse_annotation(&with(|v| v["instructions"][2] = "Slice the bread. Then butter it with the knife.".into())).unwrap_err();
+        let e = parse_annotation(&with(|v| {
+            v["descriptions"][0] =
+                "Une prise de force enveloppe la poignée avec quatre doigts.".into()
+        }))
+        .unwrap_err();
+        assert!(
+            matches!(e, AnnotateError::NotEnglish { index: 0, .. }),
+            "{e}"
+        );
+        let e = parse_annotation(&with(|v| {
+            v["instructions"][1] = "用这个握法切菜和切面包。".into()
+        }))
+        .unwrap_err();
+        assert!(
+            matches!(
+                e,
+                AnnotateError::NotEnglish { index: 1, .. }
+                    | AnnotateError::BadItem { index: 1, .. }
+            ),
+            "{e}"
+        );
+        let e = parse_annotation(&with(|v| {
+            v["instructions"][2] = "Slice the bread. Then butter it with the knife.".into()
+        }))
+        .unwrap_err();
         assert!(e.to_string().contains("more than one sentence"), "{e}");
         let e = parse_annotation(&with(|v| v["descriptions"][4] = 7.into())).unwrap_err();
         assert!(e.to_string().contains("`descriptions[4]` is 7"), "{e}");

@@ -42,7 +42,12 @@ impl ScriptedServer {
         let bodies = Arc::new(Mutex::new(Vec::new()));
         let in_flight = Arc::new(AtomicUsize::new(0));
         let peak_in_flight = Arc::new(AtomicUsize::new(0));
-        let (s, b, f, p) = (script.clone(), bodies.clone(), in_flight.clone(), peak_in_flight.clone());
+        let (s, b, f, p) = (
+            script.clone(),
+            bodies.clone(),
+            in_flight.clone(),
+            peak_in_flight.clone(),
+        );
         std::thread::spawn(move || {
             for stream in listener.incoming().flatten() {
                 let (s, b, f, p) = (s.clone(), b.clone(), f.clone(), p.clone());
@@ -54,7 +59,13 @@ impl ScriptedServer {
                 });
             }
         });
-        Ok(ScriptedServer { base_url, script, bodies, in_flight, peak_in_flight })
+        Ok(ScriptedServer {
+            base_url,
+            script,
+            bodies,
+            in_flight,
+            peak_in_flight,
+        })
     }
 
     /// Appends replies to the script.
@@ -83,7 +94,11 @@ impl ScriptedServer {
     }
 }
 
-fn serve(stream: TcpStream, script: &Mutex<VecDeque<Reply>>, bodies: &Mutex<Vec<String>>) -> std::io::Result<()> {
+fn serve(
+    stream: TcpStream,
+    script: &Mutex<VecDeque<Reply>>,
+    bodies: &Mutex<Vec<String>>,
+) -> std::io::Result<()> {
     let mut reader = BufReader::new(stream.try_clone()?);
     let mut content_length = 0usize;
     loop {
@@ -105,12 +120,22 @@ fn serve(stream: TcpStream, script: &Mutex<VecDeque<Reply>>, bodies: &Mutex<Vec<
     reader.read_exact(&mut body)?;
     let reply = {
         let mut s = script.lock().expect("script lock");
-        if s.len() > 1 { s.pop_front() } else { s.front().cloned() }
+        if s.len() > 1 {
+            s.pop_front()
+        } else {
+            s.front().cloned()
+        }
     };
-    bodies.lock().expect("bodies lock").push(String::from_utf8_lossy(&body).into_owned());
+    bodies
+        .lock()
+        .expect("bodies lock")
+        .push(String::from_utf8_lossy(&body).into_owned());
     let mut stream = stream;
     let respond = |stream: &mut TcpStream, code: u16, body: &str| {
-        let head = format!("HTTP/1.1 {code} X\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n", body.len());
+        let head = format!(
+            "HTTP/1.1 {code} X\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n",
+            body.len()
+        );
         stream.write_all(head.as_bytes())?;
         stream.write_all(body.as_bytes())?;
         stream.flush()
@@ -121,7 +146,9 @@ fn serve(stream: TcpStream, script: &Mutex<VecDeque<Reply>>, bodies: &Mutex<Vec<
             respond(&mut stream, 200, &body)
         }
         Some(Reply::RawBody(b)) => respond(&mut stream, 200, &b),
-        Some(Reply::Status(code)) => respond(&mut stream, code, "{\"error\": \"scripted failure\"}"),
+        Some(Reply::Status(code)) => {
+            respond(&mut stream, code, "{\"error\": \"scripted failure\"}")
+        }
         Some(Reply::Hang(d)) => {
             std::thread::sleep(d);
             Ok(())

@@ -103,10 +103,22 @@ impl VlmConfig {
     pub fn validate(&self) -> Result<(), AnnotateError> {
         let bad = |field, reason: String| Err(AnnotateError::BadConfig { field, reason });
         if !(self.base_url.starts_with("http://") || self.base_url.starts_with("https://")) {
-            return bad("base_url", format!("{:?}: expected an http:// or https:// URL (set --vlm-base-url or {ENV_BASE_URL})", self.base_url));
+            return bad(
+                "base_url",
+                format!(
+                    "{:?}: expected an http:// or https:// URL (set --vlm-base-url or {ENV_BASE_URL})",
+                    self.base_url
+                ),
+            );
         }
         if self.base_url.starts_with("https://") && !cfg!(feature = "tls") {
-            return bad("base_url", format!("{:?} is https, but this build has no TLS: rebuild with `--features odg-annotate/tls` or use a local http endpoint", self.base_url));
+            return bad(
+                "base_url",
+                format!(
+                    "{:?} is https, but this build has no TLS: rebuild with `--features odg-annotate/tls` or use a local http endpoint",
+                    self.base_url
+                ),
+            );
         }
         if self.model.trim().is_empty() {
             return bad("model", format!("empty: set --vlm-model or {ENV_MODEL}"));
@@ -115,10 +127,19 @@ impl VlmConfig {
             return bad("max_attempts", "0: expected at least 1".into());
         }
         if !(self.timeout_s.is_finite() && self.timeout_s > 0.0) {
-            return bad("timeout_s", format!("{}: expected a positive number of seconds", self.timeout_s));
+            return bad(
+                "timeout_s",
+                format!("{}: expected a positive number of seconds", self.timeout_s),
+            );
         }
         if !(self.backoff_base_s >= 0.0 && self.backoff_max_s >= self.backoff_base_s) {
-            return bad("backoff_base_s", format!("{} (max {}): expected 0 ≤ base ≤ max", self.backoff_base_s, self.backoff_max_s));
+            return bad(
+                "backoff_base_s",
+                format!(
+                    "{} (max {}): expected 0 ≤ base ≤ max",
+                    self.backoff_base_s, self.backoff_max_s
+                ),
+            );
         }
         Ok(())
     }
@@ -167,7 +188,11 @@ pub struct VlmClient {
 
 enum Attempt {
     Ok(String),
-    Fail { status: Option<u16>, reason: String, retryable: bool },
+    Fail {
+        status: Option<u16>,
+        reason: String,
+        retryable: bool,
+    },
 }
 
 impl VlmClient {
@@ -175,7 +200,10 @@ impl VlmClient {
     pub fn try_new(config: VlmConfig) -> Result<Self, AnnotateError> {
         config.validate()?;
         let timeout = Duration::from_secs_f64(config.timeout_s);
-        let agent = ureq::AgentBuilder::new().timeout_connect(timeout).timeout(timeout).build();
+        let agent = ureq::AgentBuilder::new()
+            .timeout_connect(timeout)
+            .timeout(timeout)
+            .build();
         Ok(VlmClient { config, agent })
     }
 
@@ -208,24 +236,40 @@ impl VlmClient {
 
     fn attempt(&self, body: &serde_json::Value) -> Attempt {
         let url = format!("{}/chat/completions", self.config.base_url);
-        let mut req = self.agent.post(&url).set("Content-Type", "application/json");
+        let mut req = self
+            .agent
+            .post(&url)
+            .set("Content-Type", "application/json");
         if let Some(k) = &self.config.api_key {
             req = req.set("Authorization", &format!("Bearer {k}"));
         }
         match req.send_string(&body.to_string()) {
             Ok(resp) => match resp.into_string() {
                 Ok(text) => Attempt::Ok(text),
-                Err(e) => Attempt::Fail { status: Some(200), reason: format!("reading the answer: {e}"), retryable: true },
+                Err(e) => Attempt::Fail {
+                    status: Some(200),
+                    reason: format!("reading the answer: {e}"),
+                    retryable: true,
+                },
             },
             Err(ureq::Error::Status(code, resp)) => {
-                let text: String = resp.into_string().unwrap_or_default().chars().take(200).collect();
+                let text: String = resp
+                    .into_string()
+                    .unwrap_or_default()
+                    .chars()
+                    .take(200)
+                    .collect();
                 Attempt::Fail {
                     status: Some(code),
                     reason: format!("HTTP {code} from {url}: {text}"),
                     retryable: code == 408 || code == 429 || code >= 500,
                 }
             }
-            Err(ureq::Error::Transport(t)) => Attempt::Fail { status: None, reason: format!("{url}: {t}"), retryable: true },
+            Err(ureq::Error::Transport(t)) => Attempt::Fail {
+                status: None,
+                reason: format!("{url}: {t}"),
+                retryable: true,
+            },
         }
     }
 
@@ -237,13 +281,23 @@ impl VlmClient {
 
     /// Annotates one grasp: up to `max_attempts` requests; only a validated answer becomes a
     /// record. The instructions' target part is the grasp's dominant contact part.
-    pub fn annotate(&self, facts: &GraspFacts, views_png: &[Vec<u8>]) -> Result<VlmSuccess, VlmFailure> {
+    pub fn annotate(
+        &self,
+        facts: &GraspFacts,
+        views_png: &[Vec<u8>],
+    ) -> Result<VlmSuccess, VlmFailure> {
         let body = self.request_body(facts, views_png);
-        let mut rng = ChaCha8Rng::seed_from_u64(facts.grasp_key.bytes().fold(0xcbf29ce484222325u64, |h, b| (h ^ b as u64).wrapping_mul(0x100000001b3)));
+        let mut rng = ChaCha8Rng::seed_from_u64(
+            facts.grasp_key.bytes().fold(0xcbf29ce484222325u64, |h, b| {
+                (h ^ b as u64).wrapping_mul(0x100000001b3)
+            }),
+        );
         let mut failures = Vec::new();
         for attempt in 1..=self.config.max_attempts {
             let failure = match self.attempt(&body) {
-                Attempt::Ok(text) => match extract_content(&text).and_then(|c| parse_annotation(&c).map_err(|e| e.to_string())) {
+                Attempt::Ok(text) => match extract_content(&text)
+                    .and_then(|c| parse_annotation(&c).map_err(|e| e.to_string()))
+                {
                     Ok(annotation) => {
                         let part = dominant_part(facts).unwrap_or_default();
                         return Ok(VlmSuccess {
@@ -257,11 +311,30 @@ impl VlmClient {
                             failures,
                         });
                     }
-                    Err(reason) => AttemptFailure { attempt, http_status: Some(200), reason: format!("invalid answer: {reason}"), retryable: true },
+                    Err(reason) => AttemptFailure {
+                        attempt,
+                        http_status: Some(200),
+                        reason: format!("invalid answer: {reason}"),
+                        retryable: true,
+                    },
                 },
-                Attempt::Fail { status, reason, retryable } => AttemptFailure { attempt, http_status: status, reason, retryable },
+                Attempt::Fail {
+                    status,
+                    reason,
+                    retryable,
+                } => AttemptFailure {
+                    attempt,
+                    http_status: status,
+                    reason,
+                    retryable,
+                },
             };
-            log::warn!("grasp {}: attempt {attempt}/{} failed: {}", facts.grasp_key, self.config.max_attempts, failure.reason);
+            log::warn!(
+                "grasp {}: attempt {attempt}/{} failed: {}",
+                facts.grasp_key,
+                self.config.max_attempts,
+                failure.reason
+            );
             let retryable = failure.retryable;
             failures.push(failure);
             if !retryable {
@@ -271,13 +344,17 @@ impl VlmClient {
                 std::thread::sleep(self.backoff(attempt - 1, &mut rng));
             }
         }
-        Err(VlmFailure { grasp: facts.grasp_key.clone(), failures })
+        Err(VlmFailure {
+            grasp: facts.grasp_key.clone(),
+            failures,
+        })
     }
 }
 
 /// `choices[0].message.content` of a chat-completions answer.
 fn extract_content(text: &str) -> Result<String, String> {
-    let v: serde_json::Value = serde_json::from_str(text).map_err(|e| format!("the HTTP body is not JSON ({e})"))?;
+    let v: serde_json::Value =
+        serde_json::from_str(text).map_err(|e| format!("the HTTP body is not JSON ({e})"))?;
     v["choices"][0]["message"]["content"]
         .as_str()
         .map(str::to_string)

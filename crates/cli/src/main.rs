@@ -54,16 +54,19 @@ fn main() -> ExitCode {
         Command::Synth(a) => cmd::synth::run(a),
         Command::Transfer(a) => cmd::transfer::run(a),
         Command::Peer(a) => cmd::peer::run(a),
+        Command::Grasp(a) => cmd::grasp::run(a),
         Command::Annotate(a) => cmd::annotate::run(a),
         Command::Dataset(a) => cmd::dataset::run(a),
         Command::Render(a) => cmd::render::run(a),
-        Command::Grasp(a) => cmd::grasp::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             // A closed pipe (`opendexgrasp objects list | head`) is not an error.
-            if e.chain().any(|c| c.downcast_ref::<std::io::Error>().is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)) {
+            if e.chain().any(|c| {
+                c.downcast_ref::<std::io::Error>()
+                    .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+            }) {
                 return ExitCode::SUCCESS;
             }
             eprintln!("error: {e}");

@@ -20,37 +20,90 @@ fn temp(name: &str) -> PathBuf {
 #[test]
 fn annotate_build_stats_and_read_from_rust_and_python() {
     let hand = HandContext::try_shadow_default().expect("the Shadow Hand: run bash scripts/setup");
-    let object = ObjectContext::try_new(odg_objects::ObjectPool::builtin().asset("mug/000").unwrap()).unwrap();
+    let object =
+        ObjectContext::try_new(odg_objects::ObjectPool::builtin().asset("mug/000").unwrap())
+            .unwrap();
     let scale = temp("scale");
     write_scale_shard(&scale, &fixture_records(&hand, &object, 5)).unwrap();
-    let out = bin().args(["annotate", "--in"]).arg(&scale).args(["--annotator", "offline"]).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = bin()
+        .args(["annotate", "--in"])
+        .arg(&scale)
+        .args(["--annotator", "offline"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let ds = temp("ds");
-    let out = bin().args(["dataset", "build", "--scale"]).arg(&scale).arg("--out").arg(&ds).args(["--grasp-view-px", "48", "--object-view-px", "48"]).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = bin()
+        .args(["dataset", "build", "--scale"])
+        .arg(&scale)
+        .arg("--out")
+        .arg(&ds)
+        .args(["--grasp-view-px", "48", "--object-view-px", "48"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let stats = bin().args(["dataset", "stats"]).arg(&ds).output().unwrap();
     let text = String::from_utf8_lossy(&stats.stdout);
-    for col in ["categories", "instances", "grasps", "functional poses", "functional ratio"] {
+    for col in [
+        "categories",
+        "instances",
+        "grasps",
+        "functional poses",
+        "functional ratio",
+    ] {
         assert!(text.contains(col), "{text}");
     }
-    let json = bin().args(["dataset", "stats", "--json"]).arg(&ds).output().unwrap();
+    let json = bin()
+        .args(["dataset", "stats", "--json"])
+        .arg(&ds)
+        .output()
+        .unwrap();
     let st: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
     let rust = Dataset::open(&ds).unwrap();
     assert_eq!(st["grasps"].as_u64().unwrap() as usize, rust.rows.len());
-    assert_eq!((st["categories"].as_u64(), st["instances"].as_u64()), (Some(1), Some(1)));
+    assert_eq!(
+        (st["categories"].as_u64(), st["instances"].as_u64()),
+        (Some(1), Some(1))
+    );
     assert!(rust.rows.len() >= 4);
 
     // A foreign shard in the dataset folder: skipped with a reason, its rows never counted.
-    std::fs::copy(scale.join("mug__000.parquet"), ds.join("shards/foreign.parquet")).unwrap();
-    let again = bin().args(["dataset", "stats", "--json"]).arg(&ds).output().unwrap();
-    assert!(String::from_utf8_lossy(&again.stderr).contains("foreign.parquet"), "{}", String::from_utf8_lossy(&again.stderr));
+    std::fs::copy(
+        scale.join("mug__000.parquet"),
+        ds.join("shards/foreign.parquet"),
+    )
+    .unwrap();
+    let again = bin()
+        .args(["dataset", "stats", "--json"])
+        .arg(&ds)
+        .output()
+        .unwrap();
+    assert!(
+        String::from_utf8_lossy(&again.stderr).contains("foreign.parquet"),
+        "{}",
+        String::from_utf8_lossy(&again.stderr)
+    );
     let st2: serde_json::Value = serde_json::from_slice(&again.stdout).unwrap();
     assert_eq!(st2["grasps"], st["grasps"]);
     std::fs::remove_file(ds.join("shards/foreign.parquet")).unwrap();
 
-    let has_pyarrow = Command::new("python3").args(["-c", "import pyarrow"]).status().map(|s| s.success()).unwrap_or(false);
+    let has_pyarrow = Command::new("python3")
+        .args(["-c", "import pyarrow"])
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false);
     if !has_pyarrow {
-        println!("SKIP: pyarrow is not importable by python3; the dataset was read with the Rust reader only");
+        println!(
+            "SKIP: pyarrow is not importable by python3; the dataset was read with the Rust reader only"
+        );
     } else {
         let script = r#"
 import sys, json, pyarrow.parquet as pq
@@ -68,9 +121,20 @@ o = pq.read_table(d + '/objects.parquet').to_pylist()
 assert len(o[0]['points']) == 2048 * 3
 print(n)
 "#;
-        let py = Command::new("python3").args(["-c", script]).arg(&ds).output().unwrap();
-        assert!(py.status.success(), "pyarrow failed: {}", String::from_utf8_lossy(&py.stderr));
-        assert_eq!(String::from_utf8_lossy(&py.stdout).trim(), rust.rows.len().to_string());
+        let py = Command::new("python3")
+            .args(["-c", script])
+            .arg(&ds)
+            .output()
+            .unwrap();
+        assert!(
+            py.status.success(),
+            "pyarrow failed: {}",
+            String::from_utf8_lossy(&py.stderr)
+        );
+        assert_eq!(
+            String::from_utf8_lossy(&py.stdout).trim(),
+            rust.rows.len().to_string()
+        );
     }
     std::fs::remove_dir_all(&scale).ok();
     std::fs::remove_dir_all(&ds).ok();

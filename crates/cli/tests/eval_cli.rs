@@ -19,12 +19,20 @@ fn tiny_checkpoint() -> &'static Path {
     static DIR: OnceLock<(tempfile::TempDir, PathBuf)> = OnceLock::new();
     &DIR.get_or_init(|| {
         let minilm = odg_core::paths::minilm_dir();
-        assert!(minilm.join("model.safetensors").exists(), "{} missing: run bash scripts/setup", minilm.display());
+        assert!(
+            minilm.join("model.safetensors").exists(),
+            "{} missing: run bash scripts/setup",
+            minilm.display()
+        );
         let mc = OdgModelConfig::tiny_for_tests();
         let view_len = 3 * 3 * 16 * 16;
         let ex = |i: usize| TrainingExample {
             object_id: format!("o{i}"),
-            points: Arc::new((0..mc.num_points * 6).map(|k| ((k * 7 + i) % 13) as f32 / 200.0).collect()),
+            points: Arc::new(
+                (0..mc.num_points * 6)
+                    .map(|k| ((k * 7 + i) % 13) as f32 / 200.0)
+                    .collect(),
+            ),
             views: Arc::new(vec![0.5; view_len]),
             instruction: "cut vegetables".into(),
             action: (0..31).map(|k| ((k + i) % 5) as f64 * 0.1).collect(),
@@ -32,14 +40,31 @@ fn tiny_checkpoint() -> &'static Path {
         };
         let mut tc = TrainConfig::small();
         tc.batch_size = 2;
-        tc.coverage = StageConfig { steps: 3, warmup_steps: 1, min_lr_ratio: 0.01 };
-        tc.alignment = StageConfig { steps: 0, warmup_steps: 0, min_lr_ratio: 0.01 };
+        tc.coverage = StageConfig {
+            steps: 3,
+            warmup_steps: 1,
+            min_lr_ratio: 0.01,
+        };
+        tc.alignment = StageConfig {
+            steps: 0,
+            warmup_steps: 0,
+            min_lr_ratio: 0.01,
+        };
         let tmp = tempfile::tempdir().expect("tempdir");
         let out = train(
             &mc,
             &tc,
-            &TrainData { coverage: (0..4).map(ex).collect(), alignment: vec![] },
-            &TrainOptions { out_dir: tmp.path().to_path_buf(), resume: false, stop_after: None, progress: false, minilm_dir: minilm },
+            &TrainData {
+                coverage: (0..4).map(ex).collect(),
+                alignment: vec![],
+            },
+            &TrainOptions {
+                out_dir: tmp.path().to_path_buf(),
+                resume: false,
+                stop_after: None,
+                progress: false,
+                minilm_dir: minilm,
+            },
         )
         .expect("tiny training run");
         let dir = out.checkpoint_dir;
@@ -49,7 +74,13 @@ fn tiny_checkpoint() -> &'static Path {
 }
 
 fn eval(args: &[&str]) -> std::process::Output {
-    bin().arg("eval").arg("--model").arg(tiny_checkpoint()).args(args).output().expect("runs")
+    bin()
+        .arg("eval")
+        .arg("--model")
+        .arg(tiny_checkpoint())
+        .args(args)
+        .output()
+        .expect("runs")
 }
 
 fn records(dir: &Path) -> Vec<serde_json::Value> {
@@ -64,13 +95,29 @@ fn records(dir: &Path) -> Vec<serde_json::Value> {
 fn eval_writes_one_record_per_sample_with_every_metric_and_resumes() {
     let out = tempfile::tempdir().expect("tempdir");
     let o = out.path().to_str().expect("utf8");
-    let r = eval(&["--split", "func-seen", "--trials", "2", "--max-samples", "1", "--out", o]);
-    assert!(r.status.success(), "stderr: {}", String::from_utf8_lossy(&r.stderr));
+    let r = eval(&[
+        "--split",
+        "func-seen",
+        "--trials",
+        "2",
+        "--max-samples",
+        "1",
+        "--out",
+        o,
+    ]);
+    assert!(
+        r.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&r.stderr)
+    );
     let recs = records(out.path());
     assert_eq!(recs.len(), 1);
     let rec = &recs[0];
     assert!(rec["error"].is_null(), "{rec}");
-    assert_eq!(rec["group"], serde_json::json!({"functional": true, "seen": true}));
+    assert_eq!(
+        rec["group"],
+        serde_json::json!({"functional": true, "seen": true})
+    );
     let grasps = rec["grasps"].as_array().expect("grasps");
     assert_eq!(grasps.len(), 2);
     for g in grasps {
@@ -80,17 +127,45 @@ fn eval_writes_one_record_per_sample_with_every_metric_and_resumes() {
         assert!(geo["intersection_volume_cm3"].as_f64().expect("siv") >= 0.0);
         assert!(g["paper_displacement_cm"].as_f64().expect("displacement") >= 0.0);
     }
-    assert!(rec["style_diversity"].as_f64().expect("diversity") > 0.0, "two sampled grasps differ");
+    assert!(
+        rec["style_diversity"].as_f64().expect("diversity") > 0.0,
+        "two sampled grasps differ"
+    );
     assert!(rec["seconds_per_grasp"].as_f64().expect("time") > 0.0);
     let md = std::fs::read_to_string(out.path().join("results.md")).expect("results.md");
-    assert!(md.contains("### func-seen") && md.contains("SIV cm³"), "{md}");
+    assert!(
+        md.contains("### func-seen") && md.contains("SIV cm³"),
+        "{md}"
+    );
 
-    let again = eval(&["--split", "func-seen", "--trials", "2", "--max-samples", "1", "--out", o]);
-    assert!(again.status.success(), "stderr: {}", String::from_utf8_lossy(&again.stderr));
+    let again = eval(&[
+        "--split",
+        "func-seen",
+        "--trials",
+        "2",
+        "--max-samples",
+        "1",
+        "--out",
+        o,
+    ]);
+    assert!(
+        again.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&again.stderr)
+    );
     assert!(String::from_utf8_lossy(&again.stderr).contains("0 samples evaluated, 1 already done"));
     assert_eq!(records(out.path()).len(), 1);
 
-    let other = eval(&["--split", "func-seen", "--trials", "3", "--max-samples", "1", "--out", o]);
+    let other = eval(&[
+        "--split",
+        "func-seen",
+        "--trials",
+        "3",
+        "--max-samples",
+        "1",
+        "--out",
+        o,
+    ]);
     assert!(!other.status.success());
     assert!(String::from_utf8_lossy(&other.stderr).contains("run.json"));
 }
@@ -101,20 +176,56 @@ fn instructions_file_is_evaluated_on_that_categorys_test_instances() {
     let f = out.path().join("held_out.jsonl");
     std::fs::write(&f, "{\"category\": \"knife\", \"instruction\": \"slice a tomato\", \"target_role\": \"use\"}\n").expect("write");
     let res = out.path().join("res");
-    let r = eval(&["--instructions", f.to_str().expect("utf8"), "--trials", "2", "--max-samples", "1", "--out", res.to_str().expect("utf8")]);
-    assert!(r.status.success(), "stderr: {}", String::from_utf8_lossy(&r.stderr));
+    let r = eval(&[
+        "--instructions",
+        f.to_str().expect("utf8"),
+        "--trials",
+        "2",
+        "--max-samples",
+        "1",
+        "--out",
+        res.to_str().expect("utf8"),
+    ]);
+    assert!(
+        r.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&r.stderr)
+    );
     let recs = records(&res);
     assert_eq!(recs.len(), 1);
     assert_eq!(recs[0]["instruction"], "slice a tomato");
     assert_eq!(recs[0]["category"], "knife");
-    assert!(recs[0]["object_id"].as_str().expect("id").starts_with("knife/"));
+    assert!(
+        recs[0]["object_id"]
+            .as_str()
+            .expect("id")
+            .starts_with("knife/")
+    );
 
     let rep = out.path().join("tables");
-    let r = bin().args(["eval", "report"]).arg(&res).arg(&res).arg("--out").arg(&rep).output().expect("runs");
-    assert!(r.status.success(), "stderr: {}", String::from_utf8_lossy(&r.stderr));
+    let r = bin()
+        .args(["eval", "report"])
+        .arg(&res)
+        .arg(&res)
+        .arg("--out")
+        .arg(&rep)
+        .output()
+        .expect("runs");
+    assert!(
+        r.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&r.stderr)
+    );
     let tex = std::fs::read_to_string(rep.join("results.tex")).expect("results.tex");
-    assert!(tex.contains("Functional seen") && tex.contains("\\midrule"), "{tex}");
-    assert_eq!(tex.matches("res & ").count(), 4, "two rows in each of the two blocks: {tex}");
+    assert!(
+        tex.contains("Functional seen") && tex.contains("\\midrule"),
+        "{tex}"
+    );
+    assert_eq!(
+        tex.matches("res & ").count(),
+        4,
+        "two rows in each of the two blocks: {tex}"
+    );
 }
 
 #[test]
@@ -126,11 +237,18 @@ fn bad_input_is_named() {
     assert!(String::from_utf8_lossy(&r.stderr).contains("unknown split \"seen\""));
 
     let f = out.path().join("bad.jsonl");
-    std::fs::write(&f, "{\"category\": \"knife\", \"instruction\": \"cut\", \"target_part\": \"wheel\"}\n").expect("write");
+    std::fs::write(
+        &f,
+        "{\"category\": \"knife\", \"instruction\": \"cut\", \"target_part\": \"wheel\"}\n",
+    )
+    .expect("write");
     let r = eval(&["--instructions", f.to_str().expect("utf8"), "--out", o]);
     assert!(!r.status.success());
     let e = String::from_utf8_lossy(&r.stderr);
-    assert!(e.contains("bad.jsonl: line 1") && e.contains("wheel"), "{e}");
+    assert!(
+        e.contains("bad.jsonl: line 1") && e.contains("wheel"),
+        "{e}"
+    );
 
     let r = bin().args(["eval", "report", o]).output().expect("runs");
     assert!(!r.status.success());

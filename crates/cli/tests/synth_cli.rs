@@ -9,8 +9,13 @@ use std::time::{Duration, Instant};
 const BIN: &str = env!("CARGO_BIN_EXE_opendexgrasp");
 
 fn require_deps() {
-    let mjcf = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../.deps/gymnasium_robotics/assets/hand/reach.xml");
-    assert!(mjcf.is_file(), "the Shadow Hand MJCF is missing at {}: run bash scripts/setup", mjcf.display());
+    let mjcf = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../.deps/gymnasium_robotics/assets/hand/reach.xml");
+    assert!(
+        mjcf.is_file(),
+        "the Shadow Hand MJCF is missing at {}: run bash scripts/setup",
+        mjcf.display()
+    );
 }
 
 /// A fresh scratch folder for one test (removed first if a previous run left it).
@@ -22,7 +27,11 @@ fn scratch(name: &str) -> std::path::PathBuf {
 }
 
 fn synth(args: &[&str]) -> std::process::Output {
-    Command::new(BIN).arg("synth").args(args).output().expect("run opendexgrasp")
+    Command::new(BIN)
+        .arg("synth")
+        .args(args)
+        .output()
+        .expect("run opendexgrasp")
 }
 
 fn summaries(dir: &Path) -> Vec<serde_json::Value> {
@@ -32,7 +41,9 @@ fn summaries(dir: &Path) -> Vec<serde_json::Value> {
         .filter(|p| p.to_string_lossy().ends_with(".summary.json"))
         .collect();
     v.sort();
-    v.iter().map(|p| serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()).collect()
+    v.iter()
+        .map(|p| serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap())
+        .collect()
 }
 
 /// Objects the tests synthesise on: simple convex-ish shapes of the pool.
@@ -46,10 +57,29 @@ fn synthesised_grasp_on_a_simple_object_passes_simulation() {
     // Keep on the paper's protocol alone (the six-direction result is still recorded), at most
     // 32 candidates for the one grasp asked for.
     let cfg = dir.join("synth.json");
-    std::fs::write(&cfg, r#"{"filters": {"require_six_direction_success": false}, "max_candidates_per_grasp": 32}"#).unwrap();
-    let o = synth(&["--objects", SIMPLE, "--per-object", "1", "--seed", "1", "--config", cfg.to_str().unwrap(), "--out", out]);
+    std::fs::write(
+        &cfg,
+        r#"{"filters": {"require_six_direction_success": false}, "max_candidates_per_grasp": 32}"#,
+    )
+    .unwrap();
+    let o = synth(&[
+        "--objects",
+        SIMPLE,
+        "--per-object",
+        "1",
+        "--seed",
+        "1",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        out,
+    ]);
     let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(o.status.success(), "synth failed: {stdout}\n{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.status.success(),
+        "synth failed: {stdout}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let s = &summaries(&dir)[0];
     assert_eq!(s["object_id"], SIMPLE);
     let kept = s["kept"].as_u64().unwrap();
@@ -60,10 +90,14 @@ fn synthesised_grasp_on_a_simple_object_passes_simulation() {
     let json = dir.join("report.json");
     let o = synth(&["report", "--out", out, "--json", json.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert_eq!(r["total"]["kept"].as_u64().unwrap(), kept);
     assert_eq!(r["total"]["paper_success_rate"].as_f64().unwrap(), 1.0);
-    assert!(r["total"]["max_penetration_depth_m"].as_f64().unwrap() < 0.002, "{r}");
+    assert!(
+        r["total"]["max_penetration_depth_m"].as_f64().unwrap() < 0.002,
+        "{r}"
+    );
 }
 
 #[test]
@@ -75,15 +109,32 @@ fn a_killed_run_resumes_without_duplicates_or_truncated_shards() {
     let args = |extra: &[&str]| {
         let mut a = vec!["synth", "--objects"];
         a.extend(objects);
-        a.extend(["--per-object", "1", "--iterations", "150", "--seed", "9", "--out", out]);
+        a.extend([
+            "--per-object",
+            "1",
+            "--iterations",
+            "150",
+            "--seed",
+            "9",
+            "--out",
+            out,
+        ]);
         a.extend(extra);
         a.into_iter().map(String::from).collect::<Vec<_>>()
     };
-    let mut child = Command::new(BIN).args(args(&[])).stdout(Stdio::null()).stderr(Stdio::null()).spawn().unwrap();
+    let mut child = Command::new(BIN)
+        .args(args(&[]))
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
     // Kill it as soon as the first object is finished (mid-way through the list).
     let start = Instant::now();
     while summaries(&dir).is_empty() {
-        assert!(start.elapsed() < Duration::from_secs(600), "no object finished in 10 minutes");
+        assert!(
+            start.elapsed() < Duration::from_secs(600),
+            "no object finished in 10 minutes"
+        );
         if let Some(status) = child.try_wait().unwrap() {
             panic!("the run ended before it could be killed: {status}");
         }
@@ -92,24 +143,59 @@ fn a_killed_run_resumes_without_duplicates_or_truncated_shards() {
     child.kill().unwrap();
     child.wait().unwrap();
     let finished_before = summaries(&dir).len();
-    assert!(finished_before < objects.len(), "the kill came after the run ended");
+    assert!(
+        finished_before < objects.len(),
+        "the kill came after the run ended"
+    );
     // Every finished object has a complete shard; anything else is at most a .part file.
     let o = Command::new(BIN).args(args(&[])).output().unwrap();
     let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(o.status.success(), "rerun failed: {stdout}\n{}", String::from_utf8_lossy(&o.stderr));
-    assert!(stdout.contains(&format!("{finished_before} already finished")), "the rerun did not skip the finished objects: {stdout}");
+    assert!(
+        o.status.success(),
+        "rerun failed: {stdout}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        stdout.contains(&format!("{finished_before} already finished")),
+        "the rerun did not skip the finished objects: {stdout}"
+    );
     let s = summaries(&dir);
     assert_eq!(s.len(), objects.len(), "one summary per object");
-    let names: Vec<String> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
-    assert!(!names.iter().any(|n| n.ends_with(".part")), "leftover partial files: {names:?}");
-    assert_eq!(names.iter().filter(|n| n.ends_with(".parquet")).count(), objects.len(), "{names:?}");
+    let names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(
+        !names.iter().any(|n| n.ends_with(".part")),
+        "leftover partial files: {names:?}"
+    );
+    assert_eq!(
+        names.iter().filter(|n| n.ends_with(".parquet")).count(),
+        objects.len(),
+        "{names:?}"
+    );
     // The report re-reads every shard: a truncated shard or a row-count mismatch fails it.
     let o = synth(&["report", "--out", out]);
-    assert!(o.status.success(), "report failed on the resumed folder: {}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.status.success(),
+        "report failed on the resumed folder: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     // A rerun with another seed into the same folder is refused (no mixing of runs).
-    let o = Command::new(BIN).args(args(&[]).into_iter().map(|a| if a == "9" { "10".to_string() } else { a })).output().unwrap();
+    let o = Command::new(BIN)
+        .args(
+            args(&[])
+                .into_iter()
+                .map(|a| if a == "9" { "10".to_string() } else { a }),
+        )
+        .output()
+        .unwrap();
     assert!(!o.status.success());
-    assert!(String::from_utf8_lossy(&o.stderr).contains("seed 9"), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("seed 9"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
 }
 
 #[test]
@@ -118,16 +204,35 @@ fn bad_input_is_named() {
     let out = dir.to_str().unwrap();
     let o = synth(&["--objects", "nosuch/001", "--out", out]);
     assert!(!o.status.success());
-    assert!(String::from_utf8_lossy(&o.stderr).contains("nosuch/001"), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("nosuch/001"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let o = synth(&["--objects", "all", "--shard", "2/2", "--out", out]);
     assert!(!o.status.success());
-    assert!(String::from_utf8_lossy(&o.stderr).contains("--shard"), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("--shard"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let o = synth(&["--objects", "all", "--per-object", "0", "--out", out]);
     assert!(!o.status.success());
-    assert!(String::from_utf8_lossy(&o.stderr).contains("--per-object"), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("--per-object"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let cfg = dir.join("c.json");
     std::fs::write(&cfg, r#"{"optimizer": {"iterations": 10, "bogus": 1}}"#).unwrap();
-    let o = synth(&["--objects", "ball/000", "--config", cfg.to_str().unwrap(), "--out", out]);
+    let o = synth(&[
+        "--objects",
+        "ball/000",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        out,
+    ]);
     assert!(!o.status.success());
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("c.json") && e.contains("bogus"), "{e}");

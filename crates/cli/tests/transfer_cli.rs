@@ -11,9 +11,18 @@ fn bad_demonstration_inputs_are_named() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
     let missing = dir.path().join("nope");
-    let o = bin().args(["transfer", "--demos"]).arg(&missing).arg("--out").arg(&out).output().unwrap();
+    let o = bin()
+        .args(["transfer", "--demos"])
+        .arg(&missing)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success() && err.contains("nope") && err.contains("not a folder"), "{err}");
+    assert!(
+        !o.status.success() && err.contains("nope") && err.contains("not a folder"),
+        "{err}"
+    );
 
     let demos = dir.path().join("demos");
     std::fs::create_dir_all(&demos).unwrap();
@@ -22,16 +31,43 @@ fn bad_demonstration_inputs_are_named() {
         r#"{"format":"opendexgrasp-demos/1","demonstrations":[{"object_id":"can/005","pose":{"action":[1,2,3]},"provenance":"teleoperation"}]}"#,
     )
     .unwrap();
-    let o = bin().args(["transfer", "--demos"]).arg(&demos).arg("--out").arg(&out).output().unwrap();
+    let o = bin()
+        .args(["transfer", "--demos"])
+        .arg(&demos)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success() && err.contains("bad.json") && err.contains("demonstrations[0].pose") && err.contains("31"), "{err}");
+    assert!(
+        !o.status.success()
+            && err.contains("bad.json")
+            && err.contains("demonstrations[0].pose")
+            && err.contains("31"),
+        "{err}"
+    );
 
-    std::fs::write(demos.join("bad.json"), r#"{"format":"other/1","demonstrations":[]}"#).unwrap();
-    let o = bin().args(["transfer", "--demos"]).arg(&demos).arg("--out").arg(&out).output().unwrap();
+    std::fs::write(
+        demos.join("bad.json"),
+        r#"{"format":"other/1","demonstrations":[]}"#,
+    )
+    .unwrap();
+    let o = bin()
+        .args(["transfer", "--demos"])
+        .arg(&demos)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains("`format`"), "{err}");
 
-    let o = bin().args(["transfer", "demos", "--out"]).arg(&out).args(["--pairs", "teapot/huge"]).output().unwrap();
+    let o = bin()
+        .args(["transfer", "demos", "--out"])
+        .arg(&out)
+        .args(["--pairs", "teapot/huge"])
+        .output()
+        .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains("teapot/huge"), "{err}");
 }
@@ -41,26 +77,63 @@ fn demos_then_transfer_writes_align_shards_and_resumes() {
     let dir = tempfile::tempdir().unwrap();
     let demos = dir.path().join("demos");
     let out = dir.path().join("align");
-    let o = bin().args(["transfer", "demos", "--out"]).arg(&demos).args(["--pairs", "can/small", "--per-pair", "2", "--max-rounds", "1"]).output().unwrap();
+    let o = bin()
+        .args(["transfer", "demos", "--out"])
+        .arg(&demos)
+        .args([
+            "--pairs",
+            "can/small",
+            "--per-pair",
+            "2",
+            "--max-rounds",
+            "1",
+        ])
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let file: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(demos.join("can__small.json")).unwrap()).unwrap();
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(demos.join("can__small.json")).unwrap())
+            .unwrap();
     let n = file["demonstrations"].as_array().unwrap().len();
-    assert!(n >= 1, "no curated demonstration: {}", String::from_utf8_lossy(&o.stdout));
+    assert!(
+        n >= 1,
+        "no curated demonstration: {}",
+        String::from_utf8_lossy(&o.stdout)
+    );
     assert_eq!(file["demonstrations"][0]["provenance"], "curated-synthetic");
     let cfg = dir.path().join("cfg.json");
     std::fs::write(&cfg, r#"{"deepsdf": {"steps": 250, "batch": 2048}}"#).unwrap();
     let run = || {
-        bin().args(["transfer", "--demos"]).arg(&demos).arg("--out").arg(&out)
-            .args(["--pairs", "can/small", "--max-targets", "1", "--config"]).arg(&cfg).output().unwrap()
+        bin()
+            .args(["transfer", "--demos"])
+            .arg(&demos)
+            .arg("--out")
+            .arg(&out)
+            .args(["--pairs", "can/small", "--max-targets", "1", "--config"])
+            .arg(&cfg)
+            .output()
+            .unwrap()
     };
     let o = run();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("align_manifest.json")).unwrap()).unwrap();
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("align_manifest.json")).unwrap())
+            .unwrap();
     assert_eq!(m["demonstrations"].as_u64().unwrap() as usize, n);
     assert_eq!(m["transfer_attempts"].as_u64().unwrap() as usize, n);
-    assert!(out.join("demo").join("can__005.parquet").exists() || std::fs::read_dir(out.join("demo")).unwrap().any(|e| e.unwrap().path().extension().is_some_and(|x| x == "parquet")));
+    assert!(
+        out.join("demo").join("can__005.parquet").exists()
+            || std::fs::read_dir(out.join("demo")).unwrap().any(|e| e
+                .unwrap()
+                .path()
+                .extension()
+                .is_some_and(|x| x == "parquet"))
+    );
     assert!(out.join("pairs").join("can__small.json").exists());
     let o = run();
     let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(o.status.success() && stdout.contains("skipped"), "rerun did not resume: {stdout}");
+    assert!(
+        o.status.success() && stdout.contains("skipped"),
+        "rerun did not resume: {stdout}"
+    );
 }

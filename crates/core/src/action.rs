@@ -31,10 +31,16 @@ mod joints_serde {
     pub fn serialize<S: Serializer>(v: &[f64; NUM_FINGER_JOINTS], s: S) -> Result<S::Ok, S::Error> {
         v.as_slice().serialize(s)
     }
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; NUM_FINGER_JOINTS], D::Error> {
+    pub fn deserialize<'de, D: Deserializer<'de>>(
+        d: D,
+    ) -> Result<[f64; NUM_FINGER_JOINTS], D::Error> {
         let v = Vec::<f64>::deserialize(d)?;
-        v.try_into()
-            .map_err(|v: Vec<f64>| D::Error::custom(format!("expected {NUM_FINGER_JOINTS} joints, got {}", v.len())))
+        v.try_into().map_err(|v: Vec<f64>| {
+            D::Error::custom(format!(
+                "expected {NUM_FINGER_JOINTS} joints, got {}",
+                v.len()
+            ))
+        })
     }
 }
 
@@ -43,23 +49,37 @@ impl GraspAction {
     pub fn from_pose(object_from_hand_root: &Iso3, joints_rad: [Real; NUM_FINGER_JOINTS]) -> Self {
         let t = object_from_hand_root.translation.vector;
         let r = *object_from_hand_root.rotation.to_rotation_matrix().matrix();
-        GraspAction { translation_m: [t.x, t.y, t.z], rot6d: Rot6d::from_matrix(&r), joints_rad }
+        GraspAction {
+            translation_m: [t.x, t.y, t.z],
+            rot6d: Rot6d::from_matrix(&r),
+            joints_rad,
+        }
     }
 
     /// Parses the flat 31-vector `[t 3, r6d 6, q 22]`, rejecting wrong lengths, NaN and a
     /// degenerate rotation. `what` names the source in errors (a file and index, say).
     pub fn try_from_slice(values: &[Real], what: &str) -> Result<Self, CoreError> {
         if values.len() != ACTION_DIM {
-            return Err(CoreError::WrongLength { what: what.into(), expected: ACTION_DIM, got: values.len() });
+            return Err(CoreError::WrongLength {
+                what: what.into(),
+                expected: ACTION_DIM,
+                got: values.len(),
+            });
         }
         for (index, v) in values.iter().enumerate() {
             if !v.is_finite() {
-                return Err(CoreError::NotFinite { what: what.into(), index, value: *v });
+                return Err(CoreError::NotFinite {
+                    what: what.into(),
+                    index,
+                    value: *v,
+                });
             }
         }
         let mut a = GraspAction {
             translation_m: [values[0], values[1], values[2]],
-            rot6d: Rot6d([values[3], values[4], values[5], values[6], values[7], values[8]]),
+            rot6d: Rot6d([
+                values[3], values[4], values[5], values[6], values[7], values[8],
+            ]),
             joints_rad: [0.0; NUM_FINGER_JOINTS],
         };
         a.joints_rad.copy_from_slice(&values[9..]);
@@ -90,7 +110,10 @@ impl GraspAction {
     /// The same action with its 6D rotation re-orthonormalised (canonical form).
     pub fn try_canonical(&self) -> Result<Self, CoreError> {
         let r = self.try_rotation()?;
-        Ok(GraspAction { rot6d: Rot6d::from_matrix(&r), ..*self })
+        Ok(GraspAction {
+            rot6d: Rot6d::from_matrix(&r),
+            ..*self
+        })
     }
 }
 
@@ -110,7 +133,10 @@ mod tests {
     #[test]
     fn wrong_length_and_nan_are_named() {
         let e = GraspAction::try_from_slice(&[0.0; 30], "grasp 3").unwrap_err();
-        assert!(e.to_string().contains("grasp 3") && e.to_string().contains("31"), "{e}");
+        assert!(
+            e.to_string().contains("grasp 3") && e.to_string().contains("31"),
+            "{e}"
+        );
         let mut v = vec![0.0; ACTION_DIM];
         v[3] = 1.0;
         v[7] = 1.0;
@@ -124,7 +150,11 @@ mod tests {
         let pose = Iso3::new(Vec3::new(0.1, -0.2, 0.3), Vec3::new(0.3, 0.5, -0.7));
         let a = GraspAction::from_pose(&pose, [0.1; NUM_FINGER_JOINTS]);
         let back = a.try_root_pose().unwrap();
-        assert_relative_eq!(back.to_homogeneous(), pose.to_homogeneous(), epsilon = 1e-12);
+        assert_relative_eq!(
+            back.to_homogeneous(),
+            pose.to_homogeneous(),
+            epsilon = 1e-12
+        );
     }
 
     #[test]

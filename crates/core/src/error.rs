@@ -6,10 +6,18 @@ pub enum CoreError {
     /// A vector had the wrong number of entries (for example an action that is not 31 long).
     /// Fix: pass `[translation 3, rot6d 6, joints 22]`.
     #[error("{what}: expected {expected} numbers, got {got}")]
-    WrongLength { what: String, expected: usize, got: usize },
+    WrongLength {
+        what: String,
+        expected: usize,
+        got: usize,
+    },
     /// A value was NaN or infinite. Fix: check the producer of the value.
     #[error("{what}: entry {index} is not finite ({value})")]
-    NotFinite { what: String, index: usize, value: f64 },
+    NotFinite {
+        what: String,
+        index: usize,
+        value: f64,
+    },
     /// The two 6D rotation columns are (nearly) parallel or zero, so Gram–Schmidt is undefined.
     #[error("6D rotation is degenerate: its two columns are zero or parallel")]
     DegenerateRotation,

@@ -60,13 +60,23 @@ impl GraspFile {
             format: Some(Self::FORMAT.into()),
             object,
             frame: Some("object".into()),
-            grasps: grasps.iter().map(|a| GraspEntry { action: a.to_vec(), pregrasp: None, squeeze: None }).collect(),
+            grasps: grasps
+                .iter()
+                .map(|a| GraspEntry {
+                    action: a.to_vec(),
+                    pregrasp: None,
+                    squeeze: None,
+                })
+                .collect(),
         }
     }
 
     /// Reads either shape from `path`, validating every action.
     pub fn read(path: &Path) -> Result<(Self, Vec<ParsedGrasp>), CoreError> {
-        let err = |reason: String| CoreError::GraspFile { path: path.display().to_string(), reason };
+        let err = |reason: String| CoreError::GraspFile {
+            path: path.display().to_string(),
+            reason,
+        };
         let text = std::fs::read_to_string(path).map_err(|e| err(e.to_string()))?;
         Self::parse(&text).map_err(|e| match e {
             CoreError::GraspFile { reason, .. } => err(reason),
@@ -76,14 +86,23 @@ impl GraspFile {
 
     /// Parses either shape from a string (errors name the grasp index).
     pub fn parse(text: &str) -> Result<(Self, Vec<ParsedGrasp>), CoreError> {
-        let value: serde_json::Value = serde_json::from_str(text)
-            .map_err(|e| CoreError::GraspFile { path: "<input>".into(), reason: format!("not valid JSON: {e}") })?;
+        let value: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| CoreError::GraspFile {
+                path: "<input>".into(),
+                reason: format!("not valid JSON: {e}"),
+            })?;
         let file: GraspFile = if value.get("grasps").is_some() {
             serde_json::from_value(value)
         } else {
-            serde_json::from_value::<GraspEntry>(value).map(|g| GraspFile { grasps: vec![g], ..Default::default() })
+            serde_json::from_value::<GraspEntry>(value).map(|g| GraspFile {
+                grasps: vec![g],
+                ..Default::default()
+            })
         }
-        .map_err(|e| CoreError::GraspFile { path: "<input>".into(), reason: e.to_string() })?;
+        .map_err(|e| CoreError::GraspFile {
+            path: "<input>".into(),
+            reason: e.to_string(),
+        })?;
         if let Some(frame) = &file.frame {
             if frame != "object" {
                 return Err(CoreError::GraspFile {
@@ -93,14 +112,23 @@ impl GraspFile {
             }
         }
         if file.grasps.is_empty() {
-            return Err(CoreError::GraspFile { path: "<input>".into(), reason: "no grasps in the file".into() });
+            return Err(CoreError::GraspFile {
+                path: "<input>".into(),
+                reason: "no grasps in the file".into(),
+            });
         }
         let mut parsed = Vec::with_capacity(file.grasps.len());
         for (i, g) in file.grasps.iter().enumerate() {
-            let one = |v: &Vec<f64>, field: &str| GraspAction::try_from_slice(v, &format!("grasps[{i}].{field}"));
+            let one = |v: &Vec<f64>, field: &str| {
+                GraspAction::try_from_slice(v, &format!("grasps[{i}].{field}"))
+            };
             parsed.push(ParsedGrasp {
                 grasp: one(&g.action, "action")?,
-                pregrasp: g.pregrasp.as_ref().map(|v| one(v, "pregrasp")).transpose()?,
+                pregrasp: g
+                    .pregrasp
+                    .as_ref()
+                    .map(|v| one(v, "pregrasp"))
+                    .transpose()?,
                 squeeze: g.squeeze.as_ref().map(|v| one(v, "squeeze")).transpose()?,
             });
         }
@@ -109,7 +137,10 @@ impl GraspFile {
 
     /// Writes the file atomically (temporary name, then rename).
     pub fn write(&self, path: &Path) -> Result<(), CoreError> {
-        let err = |reason: String| CoreError::GraspFile { path: path.display().to_string(), reason };
+        let err = |reason: String| CoreError::GraspFile {
+            path: path.display().to_string(),
+            reason,
+        };
         let text = serde_json::to_string_pretty(self).map_err(|e| err(e.to_string()))?;
         let tmp = path.with_extension("json.part");
         std::fs::write(&tmp, text).map_err(|e| err(e.to_string()))?;
@@ -134,20 +165,32 @@ mod tests {
     fn single_and_many_shapes_parse() {
         let (_, one) = GraspFile::parse(&format!("{{\"action\": {}}}", action_json(31))).unwrap();
         assert_eq!(one.len(), 1);
-        let many = format!("{{\"grasps\": [{{\"action\": {a}}}, {{\"action\": {a}}}]}}", a = action_json(31));
+        let many = format!(
+            "{{\"grasps\": [{{\"action\": {a}}}, {{\"action\": {a}}}]}}",
+            a = action_json(31)
+        );
         assert_eq!(GraspFile::parse(&many).unwrap().1.len(), 2);
     }
 
     #[test]
     fn errors_name_the_grasp_and_the_problem() {
-        let bad = format!("{{\"grasps\": [{{\"action\": {}}}, {{\"action\": {}}}]}}", action_json(31), action_json(30));
+        let bad = format!(
+            "{{\"grasps\": [{{\"action\": {}}}, {{\"action\": {}}}]}}",
+            action_json(31),
+            action_json(30)
+        );
         let e = GraspFile::parse(&bad).unwrap_err().to_string();
         assert!(e.contains("grasps[1].action") && e.contains("30"), "{e}");
-        let e = GraspFile::parse("{\"action\": [1, 2,").unwrap_err().to_string();
-        assert!(e.contains("not valid JSON"), "{e}");
-        let e = GraspFile::parse(&format!("{{\"grasps\": [{{\"action\": {}, \"extra\": 1}}]}}", action_json(31)))
+        let e = GraspFile::parse("{\"action\": [1, 2,")
             .unwrap_err()
             .to_string();
+        assert!(e.contains("not valid JSON"), "{e}");
+        let e = GraspFile::parse(&format!(
+            "{{\"grasps\": [{{\"action\": {}, \"extra\": 1}}]}}",
+            action_json(31)
+        ))
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("extra"), "{e}");
     }
 }

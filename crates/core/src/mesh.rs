@@ -25,7 +25,9 @@ impl Mesh {
         }
         for (i, v) in vertices.iter().enumerate() {
             if v.iter().any(|c| !c.is_finite()) {
-                return Err(CoreError::InvalidMesh(format!("vertex {i} is not finite: {v:?}")));
+                return Err(CoreError::InvalidMesh(format!(
+                    "vertex {i} is not finite: {v:?}"
+                )));
             }
         }
         let n = vertices.len() as u32;
@@ -95,7 +97,11 @@ impl Mesh {
     /// Applies `f` to every vertex.
     pub fn map_vertices(&self, f: impl Fn(Point3) -> Point3) -> Mesh {
         Mesh {
-            vertices: self.vertices.iter().map(|v| f(Point3::from(*v)).into()).collect(),
+            vertices: self
+                .vertices
+                .iter()
+                .map(|v| f(Point3::from(*v)).into())
+                .collect(),
             faces: self.faces.clone(),
         }
     }
@@ -108,7 +114,12 @@ mod tests {
 
     fn unit_tetra() -> Mesh {
         Mesh::try_new(
-            vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            vec![
+                [0.0, 0.0, 0.0],
+                [1.0, 0.0, 0.0],
+                [0.0, 1.0, 0.0],
+                [0.0, 0.0, 1.0],
+            ],
             vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
         )
         .unwrap()

@@ -41,5 +41,8 @@ pub fn minilm_dir() -> PathBuf {
 
 /// A message for a missing installed piece.
 pub fn missing_deps_hint(what: &str, path: &std::path::Path) -> String {
-    format!("{what} not found at {}: run `bash scripts/setup` first", path.display())
+    format!(
+        "{what} not found at {}: run `bash scripts/setup` first",
+        path.display()
+    )
 }

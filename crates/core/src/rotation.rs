@@ -18,7 +18,14 @@ impl Rot6d {
 
     /// Takes the first two columns of a rotation matrix.
     pub fn from_matrix(r: &Mat3) -> Self {
-        Rot6d([r[(0, 0)], r[(1, 0)], r[(2, 0)], r[(0, 1)], r[(1, 1)], r[(2, 1)]])
+        Rot6d([
+            r[(0, 0)],
+            r[(1, 0)],
+            r[(2, 0)],
+            r[(0, 1)],
+            r[(1, 1)],
+            r[(2, 1)],
+        ])
     }
 
     /// The two raw (not yet orthonormalised) columns.
@@ -34,7 +41,11 @@ impl Rot6d {
     pub fn try_to_matrix(&self) -> Result<Mat3, CoreError> {
         for (index, v) in self.0.iter().enumerate() {
             if !v.is_finite() {
-                return Err(CoreError::NotFinite { what: "rot6d".into(), index, value: *v });
+                return Err(CoreError::NotFinite {
+                    what: "rot6d".into(),
+                    index,
+                    value: *v,
+                });
             }
         }
         let (c0, c1) = self.columns();
@@ -106,11 +117,17 @@ mod tests {
 
     #[test]
     fn gram_schmidt_orthonormalises_raw_columns() {
-        let r = Rot6d([2.0, 0.1, 0.0, 0.5, 3.0, 0.2]).try_to_matrix().unwrap();
+        let r = Rot6d([2.0, 0.1, 0.0, 0.5, 3.0, 0.2])
+            .try_to_matrix()
+            .unwrap();
         assert_relative_eq!(r.transpose() * r, Mat3::identity(), epsilon = 1e-12);
         assert_relative_eq!(r.determinant(), 1.0, epsilon = 1e-12);
         // The first column keeps the direction of the first raw column.
-        assert_relative_eq!(r.column(0).into_owned(), Vec3::new(2.0, 0.1, 0.0).normalize(), epsilon = 1e-12);
+        assert_relative_eq!(
+            r.column(0).into_owned(),
+            Vec3::new(2.0, 0.1, 0.0).normalize(),
+            epsilon = 1e-12
+        );
     }
 
     #[test]
@@ -119,7 +136,10 @@ mod tests {
             Rot6d([1.0, 0.0, 0.0, 2.0, 0.0, 0.0]).try_to_matrix(),
             Err(CoreError::DegenerateRotation)
         ));
-        assert!(matches!(Rot6d([f64::NAN, 0.0, 0.0, 0.0, 1.0, 0.0]).try_to_matrix(), Err(CoreError::NotFinite { .. })));
+        assert!(matches!(
+            Rot6d([f64::NAN, 0.0, 0.0, 0.0, 1.0, 0.0]).try_to_matrix(),
+            Err(CoreError::NotFinite { .. })
+        ));
     }
 
     #[test]

@@ -8,7 +8,9 @@
 
 use crate::error::DataError;
 use crate::scene::{GraspScene, HandContext, ObjectContext, SkipReason, grasp_key};
-use odg_annotate::{AnnotationRecord, LinkContactFact, OfflineAnnotator, VlmClient, run_concurrent};
+use odg_annotate::{
+    AnnotationRecord, LinkContactFact, OfflineAnnotator, VlmClient, run_concurrent,
+};
 use odg_objects::ObjectPool;
 use odg_render::RenderConfig;
 use odg_synth::shard::GraspRecord;
@@ -63,7 +65,12 @@ pub struct AnnotateOptions {
 impl AnnotateOptions {
     /// Defaults around `annotator`.
     pub fn new(annotator: Annotator) -> Self {
-        AnnotateOptions { annotator, concurrency: 4, vlm_view_px: 448, limit: None }
+        AnnotateOptions {
+            annotator,
+            concurrency: 4,
+            vlm_view_px: 448,
+            limit: None,
+        }
     }
 }
 
@@ -89,13 +96,18 @@ pub fn annotations_dir(scale_dir: &Path) -> PathBuf {
 
 /// The store file of a shard.
 pub fn store_path(scale_dir: &Path, shard: &Path) -> PathBuf {
-    let stem = shard.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let stem = shard
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
     annotations_dir(scale_dir).join(format!("{stem}.jsonl"))
 }
 
 /// Reads a store file; malformed lines are returned as skip reasons (with the line number),
 /// not as annotations. A missing file is an empty store.
-pub fn read_annotations(path: &Path) -> Result<(Vec<StoredAnnotation>, Vec<SkipReason>), DataError> {
+pub fn read_annotations(
+    path: &Path,
+) -> Result<(Vec<StoredAnnotation>, Vec<SkipReason>), DataError> {
     if !path.exists() {
         return Ok((Vec::new(), Vec::new()));
     }
@@ -107,7 +119,10 @@ pub fn read_annotations(path: &Path) -> Result<(Vec<StoredAnnotation>, Vec<SkipR
         }
         match serde_json::from_str::<StoredAnnotation>(line) {
             Ok(a) => ok.push(a),
-            Err(e) => bad.push(SkipReason { what: format!("{}:{}", path.display(), i + 1), reason: format!("not an annotation line: {e}") }),
+            Err(e) => bad.push(SkipReason {
+                what: format!("{}:{}", path.display(), i + 1),
+                reason: format!("not an annotation line: {e}"),
+            }),
         }
     }
     Ok((ok, bad))
@@ -123,9 +138,14 @@ pub(crate) struct ScaleShard {
 /// Lists and reads the Scale shards of `dir` (`*.parquet`, sorted). A file that is not an
 /// OpenDex-Scale shard (another schema, unreadable, rows of another object than its name
 /// says, no summary) is skipped with a reason.
-pub(crate) fn read_scale_shards(dir: &Path) -> Result<(Vec<ScaleShard>, Vec<SkipReason>), DataError> {
+pub(crate) fn read_scale_shards(
+    dir: &Path,
+) -> Result<(Vec<ScaleShard>, Vec<SkipReason>), DataError> {
     if !dir.is_dir() {
-        return Err(DataError::BadInput { path: dir.to_path_buf(), reason: "not a folder (expected the output folder of `opendexgrasp synth`)".into() });
+        return Err(DataError::BadInput {
+            path: dir.to_path_buf(),
+            reason: "not a folder (expected the output folder of `opendexgrasp synth`)".into(),
+        });
     }
     let mut paths: Vec<PathBuf> = std::fs::read_dir(dir)
         .map_err(DataError::io(dir))?
@@ -135,7 +155,10 @@ pub(crate) fn read_scale_shards(dir: &Path) -> Result<(Vec<ScaleShard>, Vec<Skip
     paths.sort();
     let (mut shards, mut skipped) = (Vec::new(), Vec::new());
     for path in paths {
-        let skip = |reason: String| SkipReason { what: path.display().to_string(), reason };
+        let skip = |reason: String| SkipReason {
+            what: path.display().to_string(),
+            reason,
+        };
         let records = match odg_synth::shard::read_parquet(&path) {
             Ok(r) => r,
             Err(e) => {
@@ -148,19 +171,32 @@ pub(crate) fn read_scale_shards(dir: &Path) -> Result<(Vec<ScaleShard>, Vec<Skip
         };
         let object_id = first.object_id.clone();
         if let Some(r) = records.iter().find(|r| r.object_id != object_id) {
-            skipped.push(skip(format!("rows of two objects (`{object_id}` and `{}`); a shard holds one object", r.object_id)));
+            skipped.push(skip(format!(
+                "rows of two objects (`{object_id}` and `{}`); a shard holds one object",
+                r.object_id
+            )));
             continue;
         }
         let (expected, summary) = odg_synth::shard::object_paths(dir, &object_id);
         if expected.file_name() != path.file_name() {
-            skipped.push(skip(format!("rows of `{object_id}`, whose shard would be {}: a foreign or renamed shard", expected.display())));
+            skipped.push(skip(format!(
+                "rows of `{object_id}`, whose shard would be {}: a foreign or renamed shard",
+                expected.display()
+            )));
             continue;
         }
         if !odg_synth::shard::is_finished(dir, &object_id) {
-            skipped.push(skip(format!("no object summary {} (an unfinished synthesis run)", summary.display())));
+            skipped.push(skip(format!(
+                "no object summary {} (an unfinished synthesis run)",
+                summary.display()
+            )));
             continue;
         }
-        shards.push(ScaleShard { path, object_id, records });
+        shards.push(ScaleShard {
+            path,
+            object_id,
+            records,
+        });
     }
     Ok((shards, skipped))
 }
@@ -173,19 +209,36 @@ fn log_skips(scale_dir: &Path, skipped: &[SkipReason]) -> Result<(), DataError> 
         return Ok(());
     }
     let path = annotations_dir(scale_dir).join("skipped.jsonl");
-    let mut f = std::fs::OpenOptions::new().create(true).append(true).open(&path).map_err(DataError::io(&path))?;
+    let mut f = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&path)
+        .map_err(DataError::io(&path))?;
     for s in skipped {
-        writeln!(f, "{}", serde_json::to_string(s).expect("plain data serialises")).map_err(DataError::io(&path))?;
+        writeln!(
+            f,
+            "{}",
+            serde_json::to_string(s).expect("plain data serialises")
+        )
+        .map_err(DataError::io(&path))?;
     }
     Ok(())
 }
 
 /// Annotates every not-yet-annotated grasp of the Scale folder `scale_dir`.
-pub fn annotate_scale(scale_dir: &Path, pool: &ObjectPool, hand: &HandContext, options: &AnnotateOptions) -> Result<AnnotateReport, DataError> {
+pub fn annotate_scale(
+    scale_dir: &Path,
+    pool: &ObjectPool,
+    hand: &HandContext,
+    options: &AnnotateOptions,
+) -> Result<AnnotateReport, DataError> {
     let (shards, mut skipped) = read_scale_shards(scale_dir)?;
     let dir = annotations_dir(scale_dir);
     std::fs::create_dir_all(&dir).map_err(DataError::io(&dir))?;
-    let mut report = AnnotateReport { shards: shards.len(), ..Default::default() };
+    let mut report = AnnotateReport {
+        shards: shards.len(),
+        ..Default::default()
+    };
     let mut budget = options.limit.unwrap_or(usize::MAX);
     for shard in &shards {
         if budget == 0 {
@@ -195,56 +248,109 @@ pub fn annotate_scale(scale_dir: &Path, pool: &ObjectPool, hand: &HandContext, o
         let (existing, bad_lines) = read_annotations(&store)?;
         skipped.extend(bad_lines);
         let done: BTreeSet<String> = existing.iter().map(|a| a.key()).collect();
-        let pending: Vec<&GraspRecord> = shard.records.iter().filter(|r| !done.contains(&grasp_key(&r.object_id, r.grasp_index, r.seed))).collect();
+        let pending: Vec<&GraspRecord> = shard
+            .records
+            .iter()
+            .filter(|r| !done.contains(&grasp_key(&r.object_id, r.grasp_index, r.seed)))
+            .collect();
         report.already_annotated += shard.records.len() - pending.len();
         if pending.is_empty() {
             continue;
         }
         let pending: Vec<&GraspRecord> = pending.into_iter().take(budget).collect();
         budget -= pending.len();
-        let object = match pool.asset(&shard.object_id).map_err(|e| e.to_string()).and_then(|a| ObjectContext::try_new(a).map_err(|e| e.to_string())) {
+        let object = match pool
+            .asset(&shard.object_id)
+            .map_err(|e| e.to_string())
+            .and_then(|a| ObjectContext::try_new(a).map_err(|e| e.to_string()))
+        {
             Ok(o) => o,
             Err(reason) => {
-                skipped.push(SkipReason { what: shard.path.display().to_string(), reason: format!("object `{}`: {reason}", shard.object_id) });
+                skipped.push(SkipReason {
+                    what: shard.path.display().to_string(),
+                    reason: format!("object `{}`: {reason}", shard.object_id),
+                });
                 continue;
             }
         };
-        let file = std::fs::OpenOptions::new().create(true).append(true).open(&store).map_err(DataError::io(&store))?;
+        let file = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&store)
+            .map_err(DataError::io(&store))?;
         let writer = Mutex::new(file);
         let render = RenderConfig::with_size(options.vlm_view_px);
         let object_pngs: Option<Vec<Vec<u8>>> = match &options.annotator {
             Annotator::Vlm(_) => match object.object_views(&render) {
-                Ok(v) => Some(v.iter().map(|im| im.to_png().expect("in-memory PNG encoding of a valid image")).collect()),
+                Ok(v) => Some(
+                    v.iter()
+                        .map(|im| {
+                            im.to_png()
+                                .expect("in-memory PNG encoding of a valid image")
+                        })
+                        .collect(),
+                ),
                 Err(e) => {
-                    skipped.push(SkipReason { what: shard.object_id.clone(), reason: format!("object views failed: {e}") });
+                    skipped.push(SkipReason {
+                        what: shard.object_id.clone(),
+                        reason: format!("object views failed: {e}"),
+                    });
                     continue;
                 }
             },
             Annotator::Offline(_) => None,
         };
-        let results = run_concurrent(&pending, options.concurrency, |_, r| -> Result<bool, SkipReason> {
-            let key = grasp_key(&r.object_id, r.grasp_index, r.seed);
-            let scene = GraspScene::try_new(hand, &object, &key, &r.grasp)?;
-            let facts = scene.facts(&object);
-            let record = match &options.annotator {
-                Annotator::Offline(a) => a.annotate(&facts).map_err(|e| SkipReason { what: key.clone(), reason: e.to_string() })?,
-                Annotator::Vlm(client) => {
-                    let mut views: Vec<Vec<u8>> = scene
-                        .grasp_views(&object, &render)?
-                        .iter()
-                        .map(|im| im.to_png().expect("in-memory PNG encoding of a valid image"))
-                        .collect();
-                    views.extend(object_pngs.clone().unwrap_or_default());
-                    client.annotate(&facts, &views).map_err(|e| SkipReason { what: key.clone(), reason: e.to_string() })?.record
-                }
-            };
-            let functional = record.annotation.functional;
-            let line = StoredAnnotation { object_id: r.object_id.clone(), grasp_index: r.grasp_index, seed: r.seed, contact_text: facts.contact_text, contacts: facts.contacts, record };
-            let text = serde_json::to_string(&line).expect("plain data serialises");
-            let mut f = writer.lock().expect("store writer lock");
-            writeln!(f, "{text}").and_then(|_| f.flush()).map_err(|e| SkipReason { what: key.clone(), reason: format!("writing {}: {e}", store.display()) })?;
-            Ok(functional)
-        });
+        let results = run_concurrent(
+            &pending,
+            options.concurrency,
+            |_, r| -> Result<bool, SkipReason> {
+                let key = grasp_key(&r.object_id, r.grasp_index, r.seed);
+                let scene = GraspScene::try_new(hand, &object, &key, &r.grasp)?;
+                let facts = scene.facts(&object);
+                let record = match &options.annotator {
+                    Annotator::Offline(a) => a.annotate(&facts).map_err(|e| SkipReason {
+                        what: key.clone(),
+                        reason: e.to_string(),
+                    })?,
+                    Annotator::Vlm(client) => {
+                        let mut views: Vec<Vec<u8>> = scene
+                            .grasp_views(&object, &render)?
+                            .iter()
+                            .map(|im| {
+                                im.to_png()
+                                    .expect("in-memory PNG encoding of a valid image")
+                            })
+                            .collect();
+                        views.extend(object_pngs.clone().unwrap_or_default());
+                        client
+                            .annotate(&facts, &views)
+                            .map_err(|e| SkipReason {
+                                what: key.clone(),
+                                reason: e.to_string(),
+                            })?
+                            .record
+                    }
+                };
+                let functional = record.annotation.functional;
+                let line = StoredAnnotation {
+                    object_id: r.object_id.clone(),
+                    grasp_index: r.grasp_index,
+                    seed: r.seed,
+                    contact_text: facts.contact_text,
+                    contacts: facts.contacts,
+                    record,
+                };
+                let text = serde_json::to_string(&line).expect("plain data serialises");
+                let mut f = writer.lock().expect("store writer lock");
+                writeln!(f, "{text}")
+                    .and_then(|_| f.flush())
+                    .map_err(|e| SkipReason {
+                        what: key.clone(),
+                        reason: format!("writing {}: {e}", store.display()),
+                    })?;
+                Ok(functional)
+            },
+        );
         for r in results {
             match r {
                 Ok(functional) => {

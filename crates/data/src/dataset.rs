@@ -177,8 +177,15 @@ impl DatasetStats {
             instances: per.values().map(|e| e.0.len()).sum(),
             grasps,
             functional_poses,
-            functional_ratio: if grasps == 0 { 0.0 } else { functional_poses as f64 / grasps as f64 },
-            per_category: per.into_iter().map(|(k, v)| (k, (v.0.len(), v.1, v.2))).collect(),
+            functional_ratio: if grasps == 0 {
+                0.0
+            } else {
+                functional_poses as f64 / grasps as f64
+            },
+            per_category: per
+                .into_iter()
+                .map(|(k, v)| (k, (v.0.len(), v.1, v.2)))
+                .collect(),
         }
     }
 
@@ -186,8 +193,18 @@ impl DatasetStats {
     pub fn table(&self) -> String {
         format!(
             "{:<12} {:>10} {:>10} {:>10} {:>17} {:>17}\n{:<12} {:>10} {:>10} {:>10} {:>17} {:>16.1}%",
-            "dataset", "categories", "instances", "grasps", "functional poses", "functional ratio",
-            "OpenDex-Scale", self.categories, self.instances, self.grasps, self.functional_poses, self.functional_ratio * 100.0
+            "dataset",
+            "categories",
+            "instances",
+            "grasps",
+            "functional poses",
+            "functional ratio",
+            "OpenDex-Scale",
+            self.categories,
+            self.instances,
+            self.grasps,
+            self.functional_poses,
+            self.functional_ratio * 100.0
         )
     }
 }
@@ -206,7 +223,11 @@ pub struct BuildOptions {
 
 impl Default for BuildOptions {
     fn default() -> Self {
-        BuildOptions { grasp_view_px: 128, object_view_px: 128, affordance: AffordanceConfig::default() }
+        BuildOptions {
+            grasp_view_px: 128,
+            object_view_px: 128,
+            affordance: AffordanceConfig::default(),
+        }
     }
 }
 
@@ -237,10 +258,23 @@ fn atomic_write_table(path: &Path, schema: &str, cols: Vec<Column>) -> Result<()
 /// Builds the dataset in `out_dir` from the Scale folder `scale_dir` and its annotations.
 /// Only annotated grasps whose geometry and views succeed become rows; everything else is
 /// listed in `manifest.skipped` with a reason (and logged).
-pub fn build_dataset(scale_dir: &Path, out_dir: &Path, pool: &ObjectPool, hand: &HandContext, options: &BuildOptions) -> Result<BuildReport, DataError> {
-    for (field, v) in [("grasp_view_px", options.grasp_view_px), ("object_view_px", options.object_view_px)] {
+pub fn build_dataset(
+    scale_dir: &Path,
+    out_dir: &Path,
+    pool: &ObjectPool,
+    hand: &HandContext,
+    options: &BuildOptions,
+) -> Result<BuildReport, DataError> {
+    for (field, v) in [
+        ("grasp_view_px", options.grasp_view_px),
+        ("object_view_px", options.object_view_px),
+    ] {
         if !(8..=4096).contains(&v) {
-            return Err(DataError::BadOption { field, value: v.to_string(), expected: "8 to 4096 pixels" });
+            return Err(DataError::BadOption {
+                field,
+                value: v.to_string(),
+                expected: "8 to 4096 pixels",
+            });
         }
     }
     let (shards, mut skipped) = read_scale_shards(scale_dir)?;
@@ -256,40 +290,76 @@ pub fn build_dataset(scale_dir: &Path, out_dir: &Path, pool: &ObjectPool, hand: 
     for shard in &shards {
         let (annotations, bad) = read_annotations(&store_path(scale_dir, &shard.path))?;
         skipped.extend(bad);
-        let by_key: HashMap<String, &StoredAnnotation> = annotations.iter().map(|a| (a.key(), a)).collect();
-        let shard_keys: BTreeSet<String> = shard.records.iter().map(|r| grasp_key(&r.object_id, r.grasp_index, r.seed)).collect();
+        let by_key: HashMap<String, &StoredAnnotation> =
+            annotations.iter().map(|a| (a.key(), a)).collect();
+        let shard_keys: BTreeSet<String> = shard
+            .records
+            .iter()
+            .map(|r| grasp_key(&r.object_id, r.grasp_index, r.seed))
+            .collect();
         for a in &annotations {
             if !shard_keys.contains(&a.key()) {
-                skipped.push(SkipReason { what: a.key(), reason: format!("annotation for a grasp that {} does not hold", shard.path.display()) });
+                skipped.push(SkipReason {
+                    what: a.key(),
+                    reason: format!(
+                        "annotation for a grasp that {} does not hold",
+                        shard.path.display()
+                    ),
+                });
             }
         }
-        let todo: Vec<(&odg_synth::shard::GraspRecord, &StoredAnnotation)> =
-            shard.records.iter().filter_map(|r| by_key.get(&grasp_key(&r.object_id, r.grasp_index, r.seed)).map(|a| (r, *a))).collect();
+        let todo: Vec<(&odg_synth::shard::GraspRecord, &StoredAnnotation)> = shard
+            .records
+            .iter()
+            .filter_map(|r| {
+                by_key
+                    .get(&grasp_key(&r.object_id, r.grasp_index, r.seed))
+                    .map(|a| (r, *a))
+            })
+            .collect();
         unannotated += shard.records.len() - todo.len();
         if todo.is_empty() {
             continue;
         }
-        let object = match pool.asset(&shard.object_id).map_err(|e| e.to_string()).and_then(|a| ObjectContext::try_new(a).map_err(|e| e.to_string())) {
+        let object = match pool
+            .asset(&shard.object_id)
+            .map_err(|e| e.to_string())
+            .and_then(|a| ObjectContext::try_new(a).map_err(|e| e.to_string()))
+        {
             Ok(o) => o,
             Err(reason) => {
-                skipped.push(SkipReason { what: shard.path.display().to_string(), reason: format!("object `{}`: {reason}", shard.object_id) });
+                skipped.push(SkipReason {
+                    what: shard.path.display().to_string(),
+                    reason: format!("object `{}`: {reason}", shard.object_id),
+                });
                 continue;
             }
         };
-        let stem = shard.path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        let stem = shard
+            .path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
         let view_dir = out_dir.join("views").join(&stem);
         std::fs::create_dir_all(&view_dir).map_err(DataError::io(&view_dir))?;
         let object_views = match object.object_views(&object_render) {
             Ok(v) => v,
             Err(e) => {
-                skipped.push(SkipReason { what: shard.object_id.clone(), reason: e.to_string() });
+                skipped.push(SkipReason {
+                    what: shard.object_id.clone(),
+                    reason: e.to_string(),
+                });
                 continue;
             }
         };
         let mut object_view_paths = Vec::new();
         for (im, v) in object_views.iter().zip(ObjectView::ALL) {
             let rel = format!("views/{stem}/object_{}.png", v.name());
-            im.save_png(&out_dir.join(&rel)).map_err(|e| DataError::BadInput { path: out_dir.join(&rel), reason: e.to_string() })?;
+            im.save_png(&out_dir.join(&rel))
+                .map_err(|e| DataError::BadInput {
+                    path: out_dir.join(&rel),
+                    reason: e.to_string(),
+                })?;
             object_view_paths.push(rel);
         }
         let split = split_name(object.asset.split);
@@ -298,16 +368,35 @@ pub fn build_dataset(scale_dir: &Path, out_dir: &Path, pool: &ObjectPool, hand: 
             .par_iter()
             .map(|(r, a)| {
                 let key = grasp_key(&r.object_id, r.grasp_index, r.seed);
-                let annotation = validate_annotation(a.record.annotation.clone()).map_err(|e| SkipReason { what: key.clone(), reason: format!("stored annotation is invalid: {e}") })?;
+                let annotation =
+                    validate_annotation(a.record.annotation.clone()).map_err(|e| SkipReason {
+                        what: key.clone(),
+                        reason: format!("stored annotation is invalid: {e}"),
+                    })?;
                 if a.record.instruction_parts.len() != annotation.instructions.len() {
-                    return Err(SkipReason { what: key.clone(), reason: format!("{} instruction parts for {} instructions", a.record.instruction_parts.len(), annotation.instructions.len()) });
+                    return Err(SkipReason {
+                        what: key.clone(),
+                        reason: format!(
+                            "{} instruction parts for {} instructions",
+                            a.record.instruction_parts.len(),
+                            annotation.instructions.len()
+                        ),
+                    });
                 }
                 let scene = GraspScene::try_new(hand, &object, &key, &r.grasp)?;
                 let views = scene.grasp_views(&object, &grasp_render)?;
                 let mut grasp_views = Vec::new();
                 for (im, v) in views.iter().zip(GraspView::ALL) {
-                    let rel = format!("views/{stem}/g{}_s{}_{}.png", r.grasp_index, r.seed, v.name());
-                    im.save_png(&out_dir.join(&rel)).map_err(|e| SkipReason { what: key.clone(), reason: e.to_string() })?;
+                    let rel = format!(
+                        "views/{stem}/g{}_s{}_{}.png",
+                        r.grasp_index,
+                        r.seed,
+                        v.name()
+                    );
+                    im.save_png(&out_dir.join(&rel)).map_err(|e| SkipReason {
+                        what: key.clone(),
+                        reason: e.to_string(),
+                    })?;
                     grasp_views.push(rel);
                 }
                 Ok(DatasetRow {
@@ -357,20 +446,28 @@ pub fn build_dataset(scale_dir: &Path, out_dir: &Path, pool: &ObjectPool, hand: 
             object_id: object.asset.id.clone(),
             category: object.asset.category.clone(),
             split,
-            functional_category: object.asset.functionality == odg_objects::Functionality::Functional,
+            functional_category: object.asset.functionality
+                == odg_objects::Functionality::Functional,
             part_names: object.asset.parts.iter().map(|p| p.name.clone()).collect(),
             points: object.cloud.points.iter().flatten().copied().collect(),
             part_ids: object.cloud.part_ids.iter().map(|&p| p as i32).collect(),
         });
         all_rows.extend(rows);
     }
-    atomic_write_table(&out_dir.join("objects.parquet"), OBJECT_SCHEMA, object_columns(&objects))?;
+    atomic_write_table(
+        &out_dir.join("objects.parquet"),
+        OBJECT_SCHEMA,
+        object_columns(&objects),
+    )?;
     for s in &skipped {
         log::warn!("skipped {}: {}", s.what, s.reason);
     }
     let mut splits: BTreeMap<String, Vec<String>> = BTreeMap::new();
     for o in &objects {
-        splits.entry(o.split.clone()).or_default().push(o.object_id.clone());
+        splits
+            .entry(o.split.clone())
+            .or_default()
+            .push(o.object_id.clone());
     }
     let manifest = Manifest {
         format: DATASET_FORMAT.into(),
@@ -388,9 +485,16 @@ pub fn build_dataset(scale_dir: &Path, out_dir: &Path, pool: &ObjectPool, hand: 
     };
     let path = out_dir.join("manifest.json");
     let tmp = out_dir.join("manifest.json.part");
-    std::fs::write(&tmp, serde_json::to_string_pretty(&manifest).expect("plain data serialises")).map_err(DataError::io(&tmp))?;
+    std::fs::write(
+        &tmp,
+        serde_json::to_string_pretty(&manifest).expect("plain data serialises"),
+    )
+    .map_err(DataError::io(&tmp))?;
     std::fs::rename(&tmp, &path).map_err(DataError::io(&path))?;
-    Ok(BuildReport { manifest, unannotated })
+    Ok(BuildReport {
+        manifest,
+        unannotated,
+    })
 }
 
 fn grasp_columns(rows: &[DatasetRow]) -> Vec<Column> {
@@ -444,7 +548,10 @@ pub struct Dataset {
 }
 
 fn pq_err(path: &Path) -> impl Fn(parquet::errors::ParquetError) -> DataError + '_ {
-    move |e| DataError::Parquet { path: path.to_path_buf(), reason: e.to_string() }
+    move |e| DataError::Parquet {
+        path: path.to_path_buf(),
+        reason: e.to_string(),
+    }
 }
 
 /// Reads a grasp shard (schema-checked).
@@ -456,15 +563,21 @@ pub fn read_grasp_shard(path: &Path) -> Result<Vec<DatasetRow>, DataError> {
         let row = row.map_err(&e)?;
         let strings = |k: usize| -> Result<Vec<String>, DataError> {
             let l = row.get_list(k).map_err(&e)?;
-            (0..l.len()).map(|j| l.get_string(j).cloned().map_err(&e)).collect()
+            (0..l.len())
+                .map(|j| l.get_string(j).cloned().map_err(&e))
+                .collect()
         };
         let grasp = {
             let l = row.get_list(5).map_err(&e)?;
-            (0..l.len()).map(|j| l.get_double(j).map_err(&e)).collect::<Result<Vec<_>, _>>()?
+            (0..l.len())
+                .map(|j| l.get_double(j).map_err(&e))
+                .collect::<Result<Vec<_>, _>>()?
         };
         let affordance = {
             let l = row.get_list(13).map_err(&e)?;
-            (0..l.len()).map(|j| l.get_float(j).map_err(&e)).collect::<Result<Vec<_>, _>>()?
+            (0..l.len())
+                .map(|j| l.get_float(j).map_err(&e))
+                .collect::<Result<Vec<_>, _>>()?
         };
         out.push(DatasetRow {
             object_id: row.get_string(0).map_err(&e)?.clone(),
@@ -506,9 +619,15 @@ pub fn read_objects(path: &Path) -> Result<Vec<ObjectRow>, DataError> {
             category: row.get_string(1).map_err(&e)?.clone(),
             split: row.get_string(2).map_err(&e)?.clone(),
             functional_category: row.get_bool(3).map_err(&e)?,
-            part_names: (0..names.len()).map(|j| names.get_string(j).cloned().map_err(&e)).collect::<Result<_, _>>()?,
-            points: (0..pts.len()).map(|j| pts.get_double(j).map_err(&e)).collect::<Result<_, _>>()?,
-            part_ids: (0..ids.len()).map(|j| ids.get_int(j).map_err(&e)).collect::<Result<_, _>>()?,
+            part_names: (0..names.len())
+                .map(|j| names.get_string(j).cloned().map_err(&e))
+                .collect::<Result<_, _>>()?,
+            points: (0..pts.len())
+                .map(|j| pts.get_double(j).map_err(&e))
+                .collect::<Result<_, _>>()?,
+            part_ids: (0..ids.len())
+                .map(|j| ids.get_int(j).map_err(&e))
+                .collect::<Result<_, _>>()?,
         });
     }
     Ok(out)
@@ -521,20 +640,40 @@ impl Dataset {
     pub fn open(dir: &Path) -> Result<Dataset, DataError> {
         let path = dir.join("manifest.json");
         let text = std::fs::read_to_string(&path).map_err(DataError::io(&path))?;
-        let manifest: Manifest = serde_json::from_str(&text).map_err(|e| DataError::Json { path: path.clone(), reason: format!("not a dataset manifest: {e}") })?;
+        let manifest: Manifest = serde_json::from_str(&text).map_err(|e| DataError::Json {
+            path: path.clone(),
+            reason: format!("not a dataset manifest: {e}"),
+        })?;
         if manifest.format != DATASET_FORMAT || manifest.version != DATASET_VERSION {
-            return Err(DataError::Json { path, reason: format!("format {:?} version {}, expected {DATASET_FORMAT:?} version {DATASET_VERSION}", manifest.format, manifest.version) });
+            return Err(DataError::Json {
+                path,
+                reason: format!(
+                    "format {:?} version {}, expected {DATASET_FORMAT:?} version {DATASET_VERSION}",
+                    manifest.format, manifest.version
+                ),
+            });
         }
         let mut skipped = Vec::new();
         let listed: BTreeSet<&str> = manifest.shards.iter().map(|s| s.path.as_str()).collect();
         let shard_dir = dir.join("shards");
         if shard_dir.is_dir() {
-            let mut found: Vec<PathBuf> = std::fs::read_dir(&shard_dir).map_err(DataError::io(&shard_dir))?.filter_map(|e| e.ok().map(|e| e.path())).collect();
+            let mut found: Vec<PathBuf> = std::fs::read_dir(&shard_dir)
+                .map_err(DataError::io(&shard_dir))?
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .collect();
             found.sort();
             for p in found {
-                let rel = format!("shards/{}", p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default());
+                let rel = format!(
+                    "shards/{}",
+                    p.file_name()
+                        .map(|n| n.to_string_lossy().into_owned())
+                        .unwrap_or_default()
+                );
                 if p.extension().is_some_and(|e| e == "parquet") && !listed.contains(rel.as_str()) {
-                    skipped.push(SkipReason { what: p.display().to_string(), reason: "not listed in manifest.json (a foreign shard)".into() });
+                    skipped.push(SkipReason {
+                        what: p.display().to_string(),
+                        reason: "not listed in manifest.json (a foreign shard)".into(),
+                    });
                 }
             }
         }
@@ -542,14 +681,23 @@ impl Dataset {
         for s in &manifest.shards {
             match read_grasp_shard(&dir.join(&s.path)) {
                 Ok(r) => rows.extend(r),
-                Err(e) => skipped.push(SkipReason { what: s.path.clone(), reason: e.to_string() }),
+                Err(e) => skipped.push(SkipReason {
+                    what: s.path.clone(),
+                    reason: e.to_string(),
+                }),
             }
         }
         for s in &skipped {
             log::warn!("skipped {}: {}", s.what, s.reason);
         }
         let objects = read_objects(&dir.join(&manifest.objects_table))?;
-        Ok(Dataset { dir: dir.to_path_buf(), manifest, rows, objects, skipped })
+        Ok(Dataset {
+            dir: dir.to_path_buf(),
+            manifest,
+            rows,
+            objects,
+            skipped,
+        })
     }
 
     /// Table 1 statistics of the rows read.

@@ -14,16 +14,29 @@ use odg_core::math::{Iso3, Point3};
 /// `flexion` ∈ [0, 1] of the way from its lower to its upper limit, and the hand backed off
 /// along `approach` until its nearest surface point is `clearance_m` outside the object
 /// (bisection, 40 steps).
-pub fn approach_grasp(hand: &HandContext, object: &ObjectContext, approach: Vector3<f64>, roll_rad: f64, flexion: f64, clearance_m: f64) -> GraspAction {
+pub fn approach_grasp(
+    hand: &HandContext,
+    object: &ObjectContext,
+    approach: Vector3<f64>,
+    roll_rad: f64,
+    flexion: f64,
+    clearance_m: f64,
+) -> GraspAction {
     let a = approach.normalize();
     let n = hand.palm_normal_in_root.normalize();
     let f = (hand.finger_direction_in_root - n * n.dot(&hand.finger_direction_in_root)).normalize();
     let source = Matrix3::from_columns(&[n, f, n.cross(&f)]);
-    let helper = if a.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+    let helper = if a.x.abs() < 0.9 {
+        Vector3::x()
+    } else {
+        Vector3::y()
+    };
     let u0 = (helper - a * a.dot(&helper)).normalize();
     let u = UnitQuaternion::from_axis_angle(&Unit::new_normalize(a), roll_rad) * u0;
     let target = Matrix3::from_columns(&[a, u, a.cross(&u)]);
-    let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(target * source.transpose()));
+    let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(
+        target * source.transpose(),
+    ));
     let joints: [f64; 22] = std::array::from_fn(|j| {
         let (lo, hi) = hand.model.joint_limits_rad()[j];
         lo + (hi - lo) * flexion.clamp(0.0, 1.0)
@@ -35,8 +48,15 @@ pub fn approach_grasp(hand: &HandContext, object: &ObjectContext, approach: Vect
         GraspAction::from_pose(&iso, joints)
     };
     let clearance = |s: f64| -> f64 {
-        let pose = hand.model.forward(&at(s)).expect("a unit rotation and limit-bounded joints pose the hand");
-        object.solid.signed_distances_m(&hand.surface.posed(&pose)).into_iter().fold(f64::INFINITY, f64::min)
+        let pose = hand
+            .model
+            .forward(&at(s))
+            .expect("a unit rotation and limit-bounded joints pose the hand");
+        object
+            .solid
+            .signed_distances_m(&hand.surface.posed(&pose))
+            .into_iter()
+            .fold(f64::INFINITY, f64::min)
     };
     let (mut near, mut far) = (0.0, (hi - lo).norm() + 0.4);
     for _ in 0..40 {
@@ -53,7 +73,11 @@ pub fn approach_grasp(hand: &HandContext, object: &ObjectContext, approach: Vect
 /// Five fixture grasps of `object` (approach directions −x, +y, −z, −x rolled, oblique;
 /// flexions 0.25–0.6; 2 mm clearance) as Scale rows with `seed`; energies and simulation
 /// fields are placeholders (0 / success), since nothing was optimised or simulated.
-pub fn fixture_records(hand: &HandContext, object: &ObjectContext, seed: u64) -> Vec<odg_synth::shard::GraspRecord> {
+pub fn fixture_records(
+    hand: &HandContext,
+    object: &ObjectContext,
+    seed: u64,
+) -> Vec<odg_synth::shard::GraspRecord> {
     let dirs = [
         (Vector3::new(-1.0, 0.0, 0.0), 0.0, 0.45),
         (Vector3::new(0.0, 1.0, 0.0), 0.5, 0.35),
@@ -64,10 +88,11 @@ pub fn fixture_records(hand: &HandContext, object: &ObjectContext, seed: u64) ->
     dirs.iter()
         .enumerate()
         .map(|(i, (d, roll, flex))| {
-            let v: [f64; odg_core::ACTION_DIM] = approach_grasp(hand, object, *d, *roll, *flex, 0.002)
-                .to_vec()
-                .try_into()
-                .expect("an action has ACTION_DIM numbers");
+            let v: [f64; odg_core::ACTION_DIM] =
+                approach_grasp(hand, object, *d, *roll, *flex, 0.002)
+                    .to_vec()
+                    .try_into()
+                    .expect("an action has ACTION_DIM numbers");
             odg_synth::shard::GraspRecord {
                 object_id: object.asset.id.clone(),
                 category: object.asset.category.clone(),
@@ -98,8 +123,14 @@ pub fn fixture_records(hand: &HandContext, object: &ObjectContext, seed: u64) ->
 
 /// Writes `records` of one object as a Scale shard + summary in `dir` (the layout
 /// `opendexgrasp synth` writes).
-pub fn write_scale_shard(dir: &std::path::Path, records: &[odg_synth::shard::GraspRecord]) -> Result<(), crate::DataError> {
-    let first = records.first().ok_or_else(|| crate::DataError::BadInput { path: dir.to_path_buf(), reason: "no records to write".into() })?;
+pub fn write_scale_shard(
+    dir: &std::path::Path,
+    records: &[odg_synth::shard::GraspRecord],
+) -> Result<(), crate::DataError> {
+    let first = records.first().ok_or_else(|| crate::DataError::BadInput {
+        path: dir.to_path_buf(),
+        reason: "no records to write".into(),
+    })?;
     let summary = odg_synth::shard::ObjectSummary {
         object_id: first.object_id.clone(),
         category: first.category.clone(),
@@ -117,5 +148,10 @@ pub fn write_scale_shard(dir: &std::path::Path, records: &[odg_synth::shard::Gra
         stage_seconds: Default::default(),
     };
     std::fs::create_dir_all(dir).map_err(crate::DataError::io(dir))?;
-    odg_synth::shard::write_object(dir, records, &summary, || {}).map_err(|e| crate::DataError::BadInput { path: dir.to_path_buf(), reason: e.to_string() })
+    odg_synth::shard::write_object(dir, records, &summary, || {}).map_err(|e| {
+        crate::DataError::BadInput {
+            path: dir.to_path_buf(),
+            reason: e.to_string(),
+        }
+    })
 }

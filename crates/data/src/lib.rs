@@ -25,8 +25,13 @@ pub mod scene;
 pub mod table;
 
 pub use affordance::{AffordanceConfig, contact_map};
-pub use annotations::{AnnotateOptions, AnnotateReport, Annotator, StoredAnnotation, annotate_scale, read_annotations};
-pub use dataset::{BuildOptions, BuildReport, Dataset, DatasetRow, DatasetStats, Manifest, ObjectRow, build_dataset};
+pub use annotations::{
+    AnnotateOptions, AnnotateReport, Annotator, StoredAnnotation, annotate_scale, read_annotations,
+};
+pub use dataset::{
+    BuildOptions, BuildReport, Dataset, DatasetRow, DatasetStats, Manifest, ObjectRow,
+    build_dataset,
+};
 pub use error::DataError;
 pub use scene::{GraspScene, HandContext, ObjectContext, SkipReason};
 

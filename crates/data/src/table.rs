@@ -4,7 +4,9 @@
 
 use crate::error::DataError;
 use parquet::basic::Compression;
-use parquet::data_type::{BoolType, ByteArray, ByteArrayType, DoubleType, FloatType, Int32Type, Int64Type};
+use parquet::data_type::{
+    BoolType, ByteArray, ByteArrayType, DoubleType, FloatType, Int32Type, Int64Type,
+};
 use parquet::file::properties::WriterProperties;
 use parquet::file::reader::{FileReader, SerializedFileReader};
 use parquet::file::writer::SerializedFileWriter;
@@ -42,36 +44,64 @@ fn list_levels<T>(lists: &[Vec<T>]) -> (Vec<i16>, Vec<i16>) {
 
 /// Writes `columns` under `schema` (a Parquet message type) to `path`.
 pub fn write_table(path: &Path, schema: &str, columns: Vec<Column>) -> Result<(), DataError> {
-    let err = |reason: String| DataError::Parquet { path: path.to_path_buf(), reason };
-    let schema = Arc::new(parquet::schema::parser::parse_message_type(schema).expect("dataset schemas are constants that parse"));
-    let props = Arc::new(WriterProperties::builder().set_compression(Compression::UNCOMPRESSED).build());
+    let err = |reason: String| DataError::Parquet {
+        path: path.to_path_buf(),
+        reason,
+    };
+    let schema = Arc::new(
+        parquet::schema::parser::parse_message_type(schema)
+            .expect("dataset schemas are constants that parse"),
+    );
+    let props = Arc::new(
+        WriterProperties::builder()
+            .set_compression(Compression::UNCOMPRESSED)
+            .build(),
+    );
     let file = std::fs::File::create(path).map_err(DataError::io(path))?;
-    let mut writer = SerializedFileWriter::new(file, schema, props).map_err(|e| err(e.to_string()))?;
+    let mut writer =
+        SerializedFileWriter::new(file, schema, props).map_err(|e| err(e.to_string()))?;
     let mut rg = writer.next_row_group().map_err(|e| err(e.to_string()))?;
     for c in columns {
-        let mut col = rg.next_column().map_err(|e| err(e.to_string()))?.ok_or_else(|| err("more columns than the schema has".into()))?;
+        let mut col = rg
+            .next_column()
+            .map_err(|e| err(e.to_string()))?
+            .ok_or_else(|| err("more columns than the schema has".into()))?;
         let r = match &c {
-            Column::Str(v) => col.typed::<ByteArrayType>().write_batch(&v.iter().map(|s| ByteArray::from(s.as_str())).collect::<Vec<_>>(), None, None),
+            Column::Str(v) => col.typed::<ByteArrayType>().write_batch(
+                &v.iter()
+                    .map(|s| ByteArray::from(s.as_str()))
+                    .collect::<Vec<_>>(),
+                None,
+                None,
+            ),
             Column::I32(v) => col.typed::<Int32Type>().write_batch(v, None, None),
             Column::I64(v) => col.typed::<Int64Type>().write_batch(v, None, None),
             Column::F64(v) => col.typed::<DoubleType>().write_batch(v, None, None),
             Column::Bool(v) => col.typed::<BoolType>().write_batch(v, None, None),
             Column::ListStr(v) => {
                 let (d, p) = list_levels(v);
-                let flat: Vec<ByteArray> = v.iter().flatten().map(|s| ByteArray::from(s.as_str())).collect();
-                col.typed::<ByteArrayType>().write_batch(&flat, Some(&d), Some(&p))
+                let flat: Vec<ByteArray> = v
+                    .iter()
+                    .flatten()
+                    .map(|s| ByteArray::from(s.as_str()))
+                    .collect();
+                col.typed::<ByteArrayType>()
+                    .write_batch(&flat, Some(&d), Some(&p))
             }
             Column::ListF64(v) => {
                 let (d, p) = list_levels(v);
-                col.typed::<DoubleType>().write_batch(&v.concat(), Some(&d), Some(&p))
+                col.typed::<DoubleType>()
+                    .write_batch(&v.concat(), Some(&d), Some(&p))
             }
             Column::ListF32(v) => {
                 let (d, p) = list_levels(v);
-                col.typed::<FloatType>().write_batch(&v.concat(), Some(&d), Some(&p))
+                col.typed::<FloatType>()
+                    .write_batch(&v.concat(), Some(&d), Some(&p))
             }
             Column::ListI32(v) => {
                 let (d, p) = list_levels(v);
-                col.typed::<Int32Type>().write_batch(&v.concat(), Some(&d), Some(&p))
+                col.typed::<Int32Type>()
+                    .write_batch(&v.concat(), Some(&d), Some(&p))
             }
         };
         r.map_err(|e| err(e.to_string()))?;
@@ -84,20 +114,41 @@ pub fn write_table(path: &Path, schema: &str, columns: Vec<Column>) -> Result<()
 
 /// Opens `path` and checks that its schema is `expected` (same message name and the same
 /// column paths in order); errors name the file and the first difference.
-pub fn open_checked(path: &Path, expected: &str) -> Result<SerializedFileReader<std::fs::File>, DataError> {
-    let err = |reason: String| DataError::Parquet { path: path.to_path_buf(), reason };
+pub fn open_checked(
+    path: &Path,
+    expected: &str,
+) -> Result<SerializedFileReader<std::fs::File>, DataError> {
+    let err = |reason: String| DataError::Parquet {
+        path: path.to_path_buf(),
+        reason,
+    };
     let file = std::fs::File::open(path).map_err(DataError::io(path))?;
-    let reader = SerializedFileReader::new(file).map_err(|e| err(format!("not a Parquet file: {e}")))?;
-    let want = parquet::schema::parser::parse_message_type(expected).expect("dataset schemas are constants that parse");
+    let reader =
+        SerializedFileReader::new(file).map_err(|e| err(format!("not a Parquet file: {e}")))?;
+    let want = parquet::schema::parser::parse_message_type(expected)
+        .expect("dataset schemas are constants that parse");
     let want = parquet::schema::types::SchemaDescriptor::new(Arc::new(want));
     let got = reader.metadata().file_metadata().schema_descr();
     if got.root_schema().name() != want.root_schema().name() {
-        return Err(err(format!("schema `{}`, expected `{}` (a foreign shard)", got.root_schema().name(), want.root_schema().name())));
+        return Err(err(format!(
+            "schema `{}`, expected `{}` (a foreign shard)",
+            got.root_schema().name(),
+            want.root_schema().name()
+        )));
     }
-    let names = |s: &parquet::schema::types::SchemaDescriptor| s.columns().iter().map(|c| c.path().string()).collect::<Vec<_>>();
+    let names = |s: &parquet::schema::types::SchemaDescriptor| {
+        s.columns()
+            .iter()
+            .map(|c| c.path().string())
+            .collect::<Vec<_>>()
+    };
     let (g, w) = (names(got), names(&want));
     if g != w {
-        let i = g.iter().zip(&w).position(|(a, b)| a != b).unwrap_or(g.len().min(w.len()));
+        let i = g
+            .iter()
+            .zip(&w)
+            .position(|(a, b)| a != b)
+            .unwrap_or(g.len().min(w.len()));
         return Err(err(format!(
             "column {i} is {:?}, expected {:?} ({} columns, expected {})",
             g.get(i),

@@ -13,7 +13,11 @@ use odg_model::model::OdgModel;
 use odg_model::training::Checkpoint;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let repeats: usize = std::env::args().nth(1).map(|s| s.parse()).transpose()?.unwrap_or(3);
+    let repeats: usize = std::env::args()
+        .nth(1)
+        .map(|s| s.parse())
+        .transpose()?
+        .unwrap_or(3);
     let config = OdgModelConfig::default();
     let device = Device::flex();
     device.seed(0);
@@ -25,8 +29,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         &odg_train::params::snapshot(&model),
         None,
     )?;
-    let meta = Checkpoint { config: config.clone(), action_normalizer: ActionNormalizer::identity(config.action_dim) };
-    std::fs::write(dir.join(odg_train::checkpoint::META_FILE), serde_json::to_string(&meta)?)?;
+    let meta = Checkpoint {
+        config: config.clone(),
+        action_normalizer: ActionNormalizer::identity(config.action_dim),
+    };
+    std::fs::write(
+        dir.join(odg_train::checkpoint::META_FILE),
+        serde_json::to_string(&meta)?,
+    )?;
     let generator = odg_infer::Generator::load(&dir)?;
     let object = odg_infer::ObjectInput::from_pool("mug/000", generator.num_points())?;
     let views = odg_infer::render_views(&object, generator.view_size_px())?;

@@ -22,7 +22,11 @@ impl Image {
         for _ in 0..n {
             data.extend_from_slice(&rgb);
         }
-        Image { width, height, rgb: data }
+        Image {
+            width,
+            height,
+            rgb: data,
+        }
     }
 
     /// Pixel at `(x, y)`.
@@ -33,7 +37,10 @@ impl Image {
 
     /// Number of pixels that differ from `background`.
     pub fn count_not(&self, background: [u8; 3]) -> usize {
-        self.rgb.chunks_exact(3).filter(|p| *p != background).count()
+        self.rgb
+            .chunks_exact(3)
+            .filter(|p| *p != background)
+            .count()
     }
 
     /// Mean absolute difference per channel to `other`, in [0, 255]; `None` when the sizes
@@ -86,8 +93,15 @@ impl Image {
         };
         let dec = png::Decoder::new(std::io::Cursor::new(bytes));
         let mut reader = dec.read_info().map_err(|e| err(e.to_string()))?;
-        let mut buf = vec![0; reader.output_buffer_size().ok_or_else(|| err("image too large".into()))?];
-        let info = reader.next_frame(&mut buf).map_err(|e| err(e.to_string()))?;
+        let mut buf = vec![
+            0;
+            reader
+                .output_buffer_size()
+                .ok_or_else(|| err("image too large".into()))?
+        ];
+        let info = reader
+            .next_frame(&mut buf)
+            .map_err(|e| err(e.to_string()))?;
         if info.bit_depth != png::BitDepth::Eight {
             return Err(err(format!("bit depth {:?}, expected 8", info.bit_depth)));
         }
@@ -119,6 +133,11 @@ mod tests {
         assert_eq!(&bytes[1..4], b"PNG");
         assert_eq!(Image::from_png(&bytes, "x").unwrap(), im);
         assert_eq!(im.count_not([10, 20, 30]), 1);
-        assert!(Image::from_png(b"nope", "bad.png").unwrap_err().to_string().contains("bad.png"));
+        assert!(
+            Image::from_png(b"nope", "bad.png")
+                .unwrap_err()
+                .to_string()
+                .contains("bad.png")
+        );
     }
 }

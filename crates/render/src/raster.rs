@@ -45,15 +45,15 @@ pub struct Camera {
 impl Camera {
     /// Orthonormal `(right, up, back)` of the image, back pointing towards the eye.
     pub fn try_basis(&self) -> Result<[Vector3<f64>; 3], RenderError> {
-        let back = self
-            .towards_eye
-            .try_normalize(1e-12)
-            .ok_or_else(|| RenderError::BadCamera(format!("view direction {:?} is zero", self.towards_eye)))?;
-        let right = self
-            .up
-            .cross(&back)
-            .try_normalize(1e-9)
-            .ok_or_else(|| RenderError::BadCamera(format!("up {:?} is parallel to the view direction", self.up)))?;
+        let back = self.towards_eye.try_normalize(1e-12).ok_or_else(|| {
+            RenderError::BadCamera(format!("view direction {:?} is zero", self.towards_eye))
+        })?;
+        let right = self.up.cross(&back).try_normalize(1e-9).ok_or_else(|| {
+            RenderError::BadCamera(format!(
+                "up {:?} is parallel to the view direction",
+                self.up
+            ))
+        })?;
         let up = back.cross(&right);
         if !(self.half_extent_m.is_finite() && self.half_extent_m > 0.0) {
             return Err(RenderError::BadCamera(format!(
@@ -127,8 +127,14 @@ impl RenderConfig {
                 return bad(f, v.to_string(), "0 to 1");
             }
         }
-        if Vector3::from(self.light_in_camera).norm() < 1e-9 || self.light_in_camera.iter().any(|v| !v.is_finite()) {
-            return bad("light_in_camera", format!("{:?}", self.light_in_camera), "a finite non-zero vector");
+        if Vector3::from(self.light_in_camera).norm() < 1e-9
+            || self.light_in_camera.iter().any(|v| !v.is_finite())
+        {
+            return bad(
+                "light_in_camera",
+                format!("{:?}", self.light_in_camera),
+                "a finite non-zero vector",
+            );
         }
         Ok(())
     }
@@ -138,7 +144,11 @@ impl RenderConfig {
 ///
 /// Errors: an invalid config or camera, no faces at all, a non-finite vertex, a colour count
 /// that differs from the face count, an out-of-range face index.
-pub fn render(meshes: &[ColouredMesh], camera: &Camera, config: &RenderConfig) -> Result<Image, RenderError> {
+pub fn render(
+    meshes: &[ColouredMesh],
+    camera: &Camera,
+    config: &RenderConfig,
+) -> Result<Image, RenderError> {
     config.validate()?;
     let [right, up, back] = camera.try_basis()?;
     let mut any = false;
@@ -160,7 +170,12 @@ pub fn render(meshes: &[ColouredMesh], camera: &Camera, config: &RenderConfig) -
             }
         }
         let nv = m.mesh.vertices.len();
-        if let Some(fi) = m.mesh.faces.iter().position(|f| f.iter().any(|&k| k as usize >= nv)) {
+        if let Some(fi) = m
+            .mesh
+            .faces
+            .iter()
+            .position(|f| f.iter().any(|&k| k as usize >= nv))
+        {
             return Err(RenderError::BadFaceIndex {
                 mesh: mi,
                 face: fi,
@@ -248,7 +263,9 @@ fn raster_triangle(
     colour: &mut [[f64; 3]],
     rgb: [f64; 3],
 ) {
-    let edge = |p: [f64; 3], q: [f64; 3], x: f64, y: f64| (q[0] - p[0]) * (y - p[1]) - (q[1] - p[1]) * (x - p[0]);
+    let edge = |p: [f64; 3], q: [f64; 3], x: f64, y: f64| {
+        (q[0] - p[0]) * (y - p[1]) - (q[1] - p[1]) * (x - p[0])
+    };
     let area = edge(a, b, c[0], c[1]);
     if area.abs() < 1e-12 {
         return;
@@ -276,7 +293,9 @@ fn raster_triangle(
             let w0 = edge(b, c, px, py);
             let w1 = edge(c, a, px, py);
             let w2 = edge(a, b, px, py);
-            let inside = (w0 > 0.0 || (w0 == 0.0 && o0)) && (w1 > 0.0 || (w1 == 0.0 && o1)) && (w2 > 0.0 || (w2 == 0.0 && o2));
+            let inside = (w0 > 0.0 || (w0 == 0.0 && o0))
+                && (w1 > 0.0 || (w1 == 0.0 && o1))
+                && (w2 > 0.0 || (w2 == 0.0 && o2));
             if !inside {
                 continue;
             }
@@ -296,7 +315,12 @@ mod tests {
 
     fn quad(z: f64, half: f64) -> Mesh {
         Mesh {
-            vertices: vec![[-half, -half, z], [half, -half, z], [half, half, z], [-half, half, z]],
+            vertices: vec![
+                [-half, -half, z],
+                [half, -half, z],
+                [half, half, z],
+                [-half, half, z],
+            ],
             faces: vec![[0, 1, 2], [0, 2, 3]],
         }
     }
@@ -321,13 +345,24 @@ mod tests {
             diffuse: 0.0,
             ..Default::default()
         };
-        let a = [ColouredMesh::uniform(&far, [0, 0, 255]), ColouredMesh::uniform(&near, [255, 0, 0])];
+        let a = [
+            ColouredMesh::uniform(&far, [0, 0, 255]),
+            ColouredMesh::uniform(&near, [255, 0, 0]),
+        ];
         let b = [a[1].clone(), a[0].clone()];
         let ia = render(&a, &top_camera(), &cfg).unwrap();
         let ib = render(&b, &top_camera(), &cfg).unwrap();
         assert_eq!(ia, ib, "draw order must not matter");
-        assert_eq!(ia.pixel(16, 16), [255, 0, 0], "the nearer red quad covers the centre");
-        assert_eq!(ia.pixel(3, 3), [0, 0, 255], "only the far blue quad reaches the corner region");
+        assert_eq!(
+            ia.pixel(16, 16),
+            [255, 0, 0],
+            "the nearer red quad covers the centre"
+        );
+        assert_eq!(
+            ia.pixel(3, 3),
+            [0, 0, 255],
+            "only the far blue quad reaches the corner region"
+        );
         assert_eq!(ia.pixel(0, 0), [255, 255, 255], "background outside both");
         // Coverage of the near quad: side 1 m of a 2 m view → a quarter of the pixels, with
         // the shared diagonal drawn once (no gaps, no double cover visible as colour change).
@@ -351,30 +386,79 @@ mod tests {
             light_in_camera: [0.0, 0.0, 1.0],
             ..Default::default()
         };
-        let i1 = render(&[ColouredMesh::uniform(&flat, [200, 200, 200])], &top_camera(), &cfg).unwrap();
-        let i2 = render(&[ColouredMesh::uniform(&tilted, [200, 200, 200])], &top_camera(), &cfg).unwrap();
+        let i1 = render(
+            &[ColouredMesh::uniform(&flat, [200, 200, 200])],
+            &top_camera(),
+            &cfg,
+        )
+        .unwrap();
+        let i2 = render(
+            &[ColouredMesh::uniform(&tilted, [200, 200, 200])],
+            &top_camera(),
+            &cfg,
+        )
+        .unwrap();
         let lit = i1.pixel(16, 16)[0] as f64;
         let oblique = i2.pixel(16, 16)[0] as f64;
         assert!((lit - 200.0).abs() <= 1.0, "{lit}");
-        assert!((oblique - 200.0 * (0.35 + 0.65 * 0.5)).abs() <= 1.5, "{oblique}");
-        assert_eq!(i1, render(&[ColouredMesh::uniform(&flat, [200, 200, 200])], &top_camera(), &cfg).unwrap());
+        assert!(
+            (oblique - 200.0 * (0.35 + 0.65 * 0.5)).abs() <= 1.5,
+            "{oblique}"
+        );
+        assert_eq!(
+            i1,
+            render(
+                &[ColouredMesh::uniform(&flat, [200, 200, 200])],
+                &top_camera(),
+                &cfg
+            )
+            .unwrap()
+        );
     }
 
     #[test]
     fn bad_inputs_are_named() {
         let q = quad(0.0, 0.5);
         let cfg = RenderConfig::default();
-        let e = render(&[ColouredMesh { mesh: &q, face_colours: vec![[0; 3]] }], &top_camera(), &cfg).unwrap_err();
+        let e = render(
+            &[ColouredMesh {
+                mesh: &q,
+                face_colours: vec![[0; 3]],
+            }],
+            &top_camera(),
+            &cfg,
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("1 face colours for 2 faces"), "{e}");
         let mut nan = q.clone();
         nan.vertices[2][1] = f64::NAN;
         let e = render(&[ColouredMesh::uniform(&nan, [0; 3])], &top_camera(), &cfg).unwrap_err();
         assert!(e.to_string().contains("vertex 2"), "{e}");
         let empty = Mesh::default();
-        assert!(matches!(render(&[ColouredMesh::uniform(&empty, [0; 3])], &top_camera(), &cfg), Err(RenderError::EmptyScene)));
-        let e = render(&[ColouredMesh::uniform(&q, [0; 3])], &top_camera(), &RenderConfig::with_size(2)).unwrap_err();
+        assert!(matches!(
+            render(
+                &[ColouredMesh::uniform(&empty, [0; 3])],
+                &top_camera(),
+                &cfg
+            ),
+            Err(RenderError::EmptyScene)
+        ));
+        let e = render(
+            &[ColouredMesh::uniform(&q, [0; 3])],
+            &top_camera(),
+            &RenderConfig::with_size(2),
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("size_px"), "{e}");
-        let cam = Camera { up: Vector3::z(), ..top_camera() };
-        assert!(render(&[ColouredMesh::uniform(&q, [0; 3])], &cam, &cfg).unwrap_err().to_string().contains("parallel"));
+        let cam = Camera {
+            up: Vector3::z(),
+            ..top_camera()
+        };
+        assert!(
+            render(&[ColouredMesh::uniform(&q, [0; 3])], &cam, &cfg)
+                .unwrap_err()
+                .to_string()
+                .contains("parallel")
+        );
     }
 }

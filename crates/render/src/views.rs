@@ -89,7 +89,9 @@ impl GraspFrame {
             .ok_or_else(|| RenderError::BadCamera("zero palm normal".into()))?;
         let f = (self.finger_direction_in_object - n * n.dot(&self.finger_direction_in_object))
             .try_normalize(1e-9)
-            .ok_or_else(|| RenderError::BadCamera("finger direction parallel to the palm normal".into()))?;
+            .ok_or_else(|| {
+                RenderError::BadCamera("finger direction parallel to the palm normal".into())
+            })?;
         Ok([n, f, f.cross(&n)])
     }
 }
@@ -112,7 +114,12 @@ fn bounds(meshes: &[ColouredMesh]) -> Result<(Point3<f64>, f64), RenderError> {
     Ok((centre, ((hi - lo).norm() / 2.0).max(1e-6)))
 }
 
-fn framed(meshes: &[ColouredMesh], towards_eye: Vector3<f64>, up: Vector3<f64>, config: &RenderConfig) -> Result<Image, RenderError> {
+fn framed(
+    meshes: &[ColouredMesh],
+    towards_eye: Vector3<f64>,
+    up: Vector3<f64>,
+    config: &RenderConfig,
+) -> Result<Image, RenderError> {
     let (target, radius) = bounds(meshes)?;
     let camera = Camera {
         target,
@@ -124,13 +131,22 @@ fn framed(meshes: &[ColouredMesh], towards_eye: Vector3<f64>, up: Vector3<f64>, 
 }
 
 /// Renders an object-only view of `meshes` (normally the object in its part colours).
-pub fn object_view(meshes: &[ColouredMesh], view: ObjectView, config: &RenderConfig) -> Result<Image, RenderError> {
+pub fn object_view(
+    meshes: &[ColouredMesh],
+    view: ObjectView,
+    config: &RenderConfig,
+) -> Result<Image, RenderError> {
     let (eye, up) = view.direction();
     framed(meshes, eye, up, config)
 }
 
 /// Renders a grasp view of `meshes` (the object and the posed hand links) placed by `frame`.
-pub fn grasp_view(meshes: &[ColouredMesh], frame: &GraspFrame, view: GraspView, config: &RenderConfig) -> Result<Image, RenderError> {
+pub fn grasp_view(
+    meshes: &[ColouredMesh],
+    frame: &GraspFrame,
+    view: GraspView,
+    config: &RenderConfig,
+) -> Result<Image, RenderError> {
     let [n, f, s] = frame.try_basis()?;
     // The palm faces +n; a camera on that side sees the palm (through the gaps of the grip).
     let (eye, up) = match view {
@@ -151,7 +167,14 @@ mod tests {
         let mut vertices = Vec::new();
         let mut faces = Vec::new();
         let mut colours = Vec::new();
-        let palette = [[255, 0, 0], [0, 255, 0], [0, 0, 255], [255, 255, 0], [0, 255, 255], [255, 0, 255]];
+        let palette = [
+            [255, 0, 0],
+            [0, 255, 0],
+            [0, 0, 255],
+            [255, 255, 0],
+            [0, 255, 255],
+            [255, 0, 255],
+        ];
         for axis in 0..3 {
             for (si, sign) in [1.0, -1.0].into_iter().enumerate() {
                 let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
@@ -175,15 +198,27 @@ mod tests {
     #[test]
     fn object_views_are_non_empty_distinct_and_see_the_expected_faces() {
         let (m, c) = cube();
-        let meshes = [ColouredMesh { mesh: &m, face_colours: c }];
+        let meshes = [ColouredMesh {
+            mesh: &m,
+            face_colours: c,
+        }];
         let cfg = RenderConfig::with_size(64);
-        let ims: Vec<Image> = ObjectView::ALL.iter().map(|&v| object_view(&meshes, v, &cfg).unwrap()).collect();
+        let ims: Vec<Image> = ObjectView::ALL
+            .iter()
+            .map(|&v| object_view(&meshes, v, &cfg).unwrap())
+            .collect();
         for (v, im) in ObjectView::ALL.iter().zip(&ims) {
-            assert!(im.count_not(cfg.background_rgb) > 64 * 64 / 10, "{v:?} is nearly empty");
+            assert!(
+                im.count_not(cfg.background_rgb) > 64 * 64 / 10,
+                "{v:?} is nearly empty"
+            );
         }
         for i in 0..3 {
             for j in i + 1..3 {
-                assert!(ims[i].mean_abs_difference(&ims[j]).unwrap() > 5.0, "views {i} and {j} look alike");
+                assert!(
+                    ims[i].mean_abs_difference(&ims[j]).unwrap() > 5.0,
+                    "views {i} and {j} look alike"
+                );
             }
         }
         // The top view's centre shows the +z face (cyan, index 4: axis 2, sign +), shaded.
@@ -197,19 +232,30 @@ mod tests {
     #[test]
     fn grasp_views_differ_and_reject_a_degenerate_frame() {
         let (m, c) = cube();
-        let meshes = [ColouredMesh { mesh: &m, face_colours: c }];
+        let meshes = [ColouredMesh {
+            mesh: &m,
+            face_colours: c,
+        }];
         let frame = GraspFrame {
             palm_normal_in_object: Vector3::new(0.0, 0.0, -1.0),
             finger_direction_in_object: Vector3::new(1.0, 0.2, 0.0),
         };
         let cfg = RenderConfig::with_size(48);
-        let ims: Vec<Image> = GraspView::ALL.iter().map(|&v| grasp_view(&meshes, &frame, v, &cfg).unwrap()).collect();
+        let ims: Vec<Image> = GraspView::ALL
+            .iter()
+            .map(|&v| grasp_view(&meshes, &frame, v, &cfg).unwrap())
+            .collect();
         assert!(ims[0].mean_abs_difference(&ims[1]).unwrap() > 5.0);
         assert!(ims[1].mean_abs_difference(&ims[2]).unwrap() > 5.0);
         let bad = GraspFrame {
             palm_normal_in_object: Vector3::z(),
             finger_direction_in_object: Vector3::z() * 2.0,
         };
-        assert!(grasp_view(&meshes, &bad, GraspView::Palm, &cfg).unwrap_err().to_string().contains("parallel"));
+        assert!(
+            grasp_view(&meshes, &bad, GraspView::Palm, &cfg)
+                .unwrap_err()
+                .to_string()
+                .contains("parallel")
+        );
     }
 }

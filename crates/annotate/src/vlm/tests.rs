@@ -13,8 +13,15 @@ fn client(server: &ScriptedServer, attempts: u32, timeout_s: f64) -> VlmClient {
 }
 
 fn facts(key: &str) -> GraspFacts {
-    let mut f = knife_facts(key, &[("robot0:palm", "handle", 9), ("robot0:thdistal", "handle", 3)]);
-    f.contact_text = "Grasp on knife: handle: contacted by robot0:palm(45%), robot0:thdistal(15%)".into();
+    let mut f = knife_facts(
+        key,
+        &[
+            ("robot0:palm", "handle", 9),
+            ("robot0:thdistal", "handle", 3),
+        ],
+    );
+    f.contact_text =
+        "Grasp on knife: handle: contacted by robot0:palm(45%), robot0:thdistal(15%)".into();
     f
 }
 
@@ -40,11 +47,21 @@ fn valid_then_malformed_then_500_then_timeout_retries_until_a_valid_answer() {
     // Grasp 2: malformed, 500, timeout, then valid: three retries, the valid one is kept.
     let ok = c.annotate(&facts("knife/000#2"), &views).unwrap();
     assert_eq!(ok.record.attempts, 4);
-    assert!(!ok.record.annotation.functional, "the fourth (valid) answer, not an earlier one");
+    assert!(
+        !ok.record.annotation.functional,
+        "the fourth (valid) answer, not an earlier one"
+    );
     let reasons: Vec<&str> = ok.failures.iter().map(|f| f.reason.as_str()).collect();
-    assert!(reasons[0].contains("invalid answer") && reasons[0].contains("not JSON"), "{reasons:?}");
+    assert!(
+        reasons[0].contains("invalid answer") && reasons[0].contains("not JSON"),
+        "{reasons:?}"
+    );
     assert_eq!(ok.failures[1].http_status, Some(500));
-    assert_eq!(ok.failures[2].http_status, None, "timeout: {:?}", ok.failures[2]);
+    assert_eq!(
+        ok.failures[2].http_status, None,
+        "timeout: {:?}",
+        ok.failures[2]
+    );
     assert_eq!(server.requests(), 5);
     // The request: the paper's prompt, the contact line, six PNG data URLs, the key.
     let body: serde_json::Value = serde_json::from_str(&server.bodies()[0]).unwrap();
@@ -52,9 +69,16 @@ fn valid_then_malformed_then_500_then_timeout_retries_until_a_valid_answer() {
     let content = body["messages"][0]["content"].as_array().unwrap();
     assert_eq!(content.len(), 7);
     let text = content[0]["text"].as_str().unwrap();
-    assert!(text.contains("robotic hand grasping a knife") && text.ends_with("robot0:thdistal(15%)"));
+    assert!(
+        text.contains("robotic hand grasping a knife") && text.ends_with("robot0:thdistal(15%)")
+    );
     for part in &content[1..] {
-        assert!(part["image_url"]["url"].as_str().unwrap().starts_with("data:image/png;base64,iVBORw"));
+        assert!(
+            part["image_url"]["url"]
+                .as_str()
+                .unwrap()
+                .starts_with("data:image/png;base64,iVBORw")
+        );
     }
 }
 
@@ -68,30 +92,56 @@ fn wrong_language_or_schema_never_becomes_a_record_and_the_failure_says_why() {
     .to_string();
     let server = ScriptedServer::start(vec![
         Reply::Content(french),
-        Reply::Content("{\"functional\": \"maybe\", \"descriptions\": [], \"instructions\": []}".into()),
+        Reply::Content(
+            "{\"functional\": \"maybe\", \"descriptions\": [], \"instructions\": []}".into(),
+        ),
         Reply::RawBody("{\"no\": \"choices\"}".into()),
     ])
     .unwrap();
     let c = client(&server, 3, 2.0);
     let e = c.annotate(&facts("knife/000#3"), &[]).unwrap_err();
     assert_eq!(e.failures.len(), 3);
-    assert!(e.failures[0].reason.contains("not English"), "{:?}", e.failures[0]);
-    assert!(e.failures[1].reason.contains("wrong schema"), "{:?}", e.failures[1]);
-    assert!(e.failures[2].reason.contains("choices[0].message.content"), "{:?}", e.failures[2]);
+    assert!(
+        e.failures[0].reason.contains("not English"),
+        "{:?}",
+        e.failures[0]
+    );
+    assert!(
+        e.failures[1].reason.contains("wrong schema"),
+        "{:?}",
+        e.failures[1]
+    );
+    assert!(
+        e.failures[2].reason.contains("choices[0].message.content"),
+        "{:?}",
+        e.failures[2]
+    );
     assert!(e.to_string().contains("knife/000#3"));
 }
 
 #[test]
 fn client_errors_are_not_retried_and_config_is_checked() {
     let server = ScriptedServer::start(vec![Reply::Status(401)]).unwrap();
-    let e = client(&server, 4, 2.0).annotate(&facts("k#4"), &[]).unwrap_err();
+    let e = client(&server, 4, 2.0)
+        .annotate(&facts("k#4"), &[])
+        .unwrap_err();
     assert_eq!(e.failures.len(), 1, "401 cannot be fixed by retrying");
     assert_eq!(server.requests(), 1);
     let mut bad = VlmConfig::new("localhost:8000", "m", None);
-    assert!(VlmClient::try_new(bad.clone()).unwrap_err().to_string().contains("http://"));
+    assert!(
+        VlmClient::try_new(bad.clone())
+            .unwrap_err()
+            .to_string()
+            .contains("http://")
+    );
     bad.base_url = "http://x".into();
     bad.max_attempts = 0;
-    assert!(VlmClient::try_new(bad).unwrap_err().to_string().contains("max_attempts"));
+    assert!(
+        VlmClient::try_new(bad)
+            .unwrap_err()
+            .to_string()
+            .contains("max_attempts")
+    );
 }
 
 #[test]
@@ -101,6 +151,10 @@ fn concurrency_limit_bounds_requests_in_flight() {
     let keys: Vec<String> = (0..8).map(|i| format!("knife/000#{i}")).collect();
     let out = crate::run_concurrent(&keys, 2, |_, k| c.annotate(&facts(k), &[]));
     assert!(out.iter().all(|r| r.is_ok()));
-    assert!(server.peak_in_flight() <= 2, "peak {}", server.peak_in_flight());
+    assert!(
+        server.peak_in_flight() <= 2,
+        "peak {}",
+        server.peak_in_flight()
+    );
     assert_eq!(server.requests(), 8);
 }

@@ -22,7 +22,8 @@ pub enum Which {
 
 /// Flags of `annotate`.
 #[derive(clap::Args, Debug)]
-#[command(long_about = "Annotates the grasps of an OpenDex-Scale folder (the output of `opendexgrasp synth`) \
+#[command(
+    long_about = "Annotates the grasps of an OpenDex-Scale folder (the output of `opendexgrasp synth`) \
 in the paper's schema {functional, descriptions[5], instructions[5]}; results go to DIR/annotations/<shard>.jsonl, \
 one line per grasp, written as each finishes. A re-run skips annotated grasps (resumable). Grasps that cannot be \
 annotated (no contact, a failed render, a VLM that never gives a valid answer) are reported with the reason and \
@@ -34,7 +35,8 @@ with exponential backoff and jitter on errors, timeouts and invalid answers.\n\n
 `--annotator offline` is a deterministic STAND-IN FOR A VLM, for machines without one: it derives the same JSON \
 from the object's part roles and afforded tasks and the measured hand–part contacts (grasp type from which \
 links touch; functional when the use part is held with opposition and no avoid part is touched). It does not \
-look at the images.")]
+look at the images."
+)]
 pub struct Args {
     /// The OpenDex-Scale folder (Parquet shards + summaries from `opendexgrasp synth`).
     #[arg(long = "in", value_name = "DIR")]
@@ -88,7 +90,9 @@ pub fn run(args: Args) -> Result<()> {
     let which = match args.annotator {
         Which::Auto if base_url.is_some() && model.is_some() => Which::Vlm,
         Which::Auto => {
-            eprintln!("no VLM configured (--vlm-base-url/--vlm-model or {ENV_BASE_URL}/{ENV_MODEL}): using the offline stand-in annotator");
+            eprintln!(
+                "no VLM configured (--vlm-base-url/--vlm-model or {ENV_BASE_URL}/{ENV_MODEL}): using the offline stand-in annotator"
+            );
             Which::Offline
         }
         w => w,
@@ -96,7 +100,9 @@ pub fn run(args: Args) -> Result<()> {
     let annotator = match which {
         Which::Vlm => {
             let (Some(url), Some(model)) = (base_url, model) else {
-                bail!("--annotator vlm needs --vlm-base-url (or {ENV_BASE_URL}) and --vlm-model (or {ENV_MODEL})");
+                bail!(
+                    "--annotator vlm needs --vlm-base-url (or {ENV_BASE_URL}) and --vlm-model (or {ENV_MODEL})"
+                );
             };
             let mut c = VlmConfig::new(&url, &model, key);
             c.timeout_s = args.vlm_timeout_s;
@@ -105,7 +111,10 @@ pub fn run(args: Args) -> Result<()> {
             c.backoff_max_s = c.backoff_max_s.max(args.vlm_backoff_s);
             Annotator::Vlm(VlmClient::try_new(c).context("VLM settings")?)
         }
-        _ => Annotator::Offline(OfflineAnnotator { seed: args.seed, ..Default::default() }),
+        _ => Annotator::Offline(OfflineAnnotator {
+            seed: args.seed,
+            ..Default::default()
+        }),
     };
     let mut options = AnnotateOptions::new(annotator);
     options.concurrency = args.concurrency.max(1);
@@ -113,7 +122,8 @@ pub fn run(args: Args) -> Result<()> {
     options.limit = args.limit;
     let hand = HandContext::try_shadow_default().context("loading the Shadow Hand")?;
     let pool = ObjectPool::builtin();
-    let report = annotate_scale(&args.input, &pool, &hand, &options).with_context(|| format!("annotating {}", args.input.display()))?;
+    let report = annotate_scale(&args.input, &pool, &hand, &options)
+        .with_context(|| format!("annotating {}", args.input.display()))?;
     for s in &report.skipped {
         eprintln!("skipped {}: {}", s.what, s.reason);
     }

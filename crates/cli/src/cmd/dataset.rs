@@ -66,30 +66,44 @@ pub fn run(args: Args) -> Result<()> {
 
 fn build(a: BuildArgs) -> Result<()> {
     if !(a.sigma_mm > 0.0 && a.cutoff_mm > 0.0) {
-        anyhow::bail!("--sigma-mm {} and --cutoff-mm {}: expected positive millimetres", a.sigma_mm, a.cutoff_mm);
+        anyhow::bail!(
+            "--sigma-mm {} and --cutoff-mm {}: expected positive millimetres",
+            a.sigma_mm,
+            a.cutoff_mm
+        );
     }
     let options = BuildOptions {
         grasp_view_px: a.grasp_view_px,
         object_view_px: a.object_view_px,
-        affordance: AffordanceConfig { sigma_m: a.sigma_mm / 1000.0, cutoff_m: a.cutoff_mm / 1000.0 },
+        affordance: AffordanceConfig {
+            sigma_m: a.sigma_mm / 1000.0,
+            cutoff_m: a.cutoff_mm / 1000.0,
+        },
     };
     let hand = HandContext::try_shadow_default().context("loading the Shadow Hand")?;
     let pool = ObjectPool::builtin();
-    let report = build_dataset(&a.scale, &a.out, &pool, &hand, &options).with_context(|| format!("building {} from {}", a.out.display(), a.scale.display()))?;
+    let report = build_dataset(&a.scale, &a.out, &pool, &hand, &options)
+        .with_context(|| format!("building {} from {}", a.out.display(), a.scale.display()))?;
     for s in &report.manifest.skipped {
         eprintln!("skipped {}: {}", s.what, s.reason);
     }
     if a.json {
         println!("{}", serde_json::to_string_pretty(&report.manifest.stats)?);
     } else {
-        println!("wrote {} ({} shard(s)); {} grasp(s) not annotated yet", a.out.display(), report.manifest.shards.len(), report.unannotated);
+        println!(
+            "wrote {} ({} shard(s)); {} grasp(s) not annotated yet",
+            a.out.display(),
+            report.manifest.shards.len(),
+            report.unannotated
+        );
         println!("{}", report.manifest.stats.table());
     }
     Ok(())
 }
 
 fn stats(a: StatsArgs) -> Result<()> {
-    let ds = Dataset::open(&a.dataset).with_context(|| format!("opening dataset {}", a.dataset.display()))?;
+    let ds = Dataset::open(&a.dataset)
+        .with_context(|| format!("opening dataset {}", a.dataset.display()))?;
     for s in &ds.skipped {
         eprintln!("skipped {}: {}", s.what, s.reason);
     }

@@ -88,19 +88,36 @@ impl GraspSource for InferSource {
     fn name(&self) -> String {
         self.generator.dir.display().to_string()
     }
-    fn generate(&mut self, sample: &Sample, n: usize, seed: u64) -> std::result::Result<Vec<ParsedGrasp>, String> {
-        if self.cached.as_ref().is_none_or(|(id, _, _)| id != &sample.object_id) {
-            let obj = odg_infer::ObjectInput::from_pool(&sample.object_id, self.generator.num_points()).map_err(|e| e.to_string())?;
-            let views = odg_infer::render_views(&obj, self.generator.view_size_px()).map_err(|e| e.to_string())?;
+    fn generate(
+        &mut self,
+        sample: &Sample,
+        n: usize,
+        seed: u64,
+    ) -> std::result::Result<Vec<ParsedGrasp>, String> {
+        if self
+            .cached
+            .as_ref()
+            .is_none_or(|(id, _, _)| id != &sample.object_id)
+        {
+            let obj =
+                odg_infer::ObjectInput::from_pool(&sample.object_id, self.generator.num_points())
+                    .map_err(|e| e.to_string())?;
+            let views = odg_infer::render_views(&obj, self.generator.view_size_px())
+                .map_err(|e| e.to_string())?;
             self.cached = Some((sample.object_id.clone(), obj, views));
         }
         let (_, obj, views) = self.cached.as_ref().expect("filled above");
-        let generated = self.generator.generate(obj, views, &sample.instruction, n, seed).map_err(|e| e.to_string())?;
+        let generated = self
+            .generator
+            .generate(obj, views, &sample.instruction, n, seed)
+            .map_err(|e| e.to_string())?;
         Ok(generated
             .actions
             .into_iter()
             .map(|a| ParsedGrasp {
-                squeeze: self.squeeze.then(|| odg_infer::squeeze(&a, &self.limits_rad)),
+                squeeze: self
+                    .squeeze
+                    .then(|| odg_infer::squeeze(&a, &self.limits_rad)),
                 grasp: a,
                 pregrasp: None,
             })
@@ -137,14 +154,25 @@ fn evaluate(a: RunArgs) -> Result<()> {
         samples.truncate(n);
     }
     if samples.is_empty() {
-        bail!("no test samples for --split {} with these instructions (their categories are outside the split)", a.split);
+        bail!(
+            "no test samples for --split {} with these instructions (their categories are outside the split)",
+            a.split
+        );
     }
-    let model_dir = a.model.clone().unwrap_or_else(|| odg_core::paths::repo_root().join("models/default"));
+    let model_dir = a
+        .model
+        .clone()
+        .unwrap_or_else(|| odg_core::paths::repo_root().join("models/default"));
     if !model_dir.join("model.json").exists() {
-        bail!("no checkpoint at {} (model.json missing): pass --model DIR with a folder written by the trainer", model_dir.display());
+        bail!(
+            "no checkpoint at {} (model.json missing): pass --model DIR with a folder written by the trainer",
+            model_dir.display()
+        );
     }
-    let generator = odg_infer::Generator::load(&model_dir).with_context(|| format!("loading the checkpoint {}", model_dir.display()))?;
-    let hand = odg_hand::HandModel::try_shadow_default().context("loading the Shadow Hand (run bash scripts/setup)")?;
+    let generator = odg_infer::Generator::load(&model_dir)
+        .with_context(|| format!("loading the checkpoint {}", model_dir.display()))?;
+    let hand = odg_hand::HandModel::try_shadow_default()
+        .context("loading the Shadow Hand (run bash scripts/setup)")?;
     let mut source = InferSource {
         generator,
         limits_rad: hand.joint_limits_rad().to_vec(),
@@ -157,7 +185,13 @@ fn evaluate(a: RunArgs) -> Result<()> {
         seed: a.seed,
         squeeze: !a.no_squeeze,
     };
-    eprintln!("{} samples × {} trials ({} split); results in {}", samples.len(), a.trials, a.split, out.display());
+    eprintln!(
+        "{} samples × {} trials ({} split); results in {}",
+        samples.len(),
+        a.trials,
+        a.split,
+        out.display()
+    );
     let outcome = run_eval(&mut source, &samples, &settings, &out, true).context("evaluating")?;
     eprintln!(
         "{} samples evaluated, {} already done; results in {}",
@@ -165,7 +199,8 @@ fn evaluate(a: RunArgs) -> Result<()> {
         outcome.skipped,
         outcome.results_path.display()
     );
-    let rows = odg_eval::report::write_report(&[out.as_path()], &out).context("writing the tables")?;
+    let rows =
+        odg_eval::report::write_report(&[out.as_path()], &out).context("writing the tables")?;
     print!("{}", odg_eval::report::markdown(&rows));
     Ok(())
 }
@@ -175,6 +210,9 @@ fn report(r: ReportArgs) -> Result<()> {
     let dirs: Vec<&std::path::Path> = r.dirs.iter().map(|d| d.as_path()).collect();
     let rows = odg_eval::report::write_report(&dirs, &out).context("eval report")?;
     print!("{}", odg_eval::report::markdown(&rows));
-    eprintln!("wrote {}/results.md, results.tex, results.json", out.display());
+    eprintln!(
+        "wrote {}/results.md, results.tex, results.json",
+        out.display()
+    );
     Ok(())
 }

@@ -52,8 +52,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 fn eval(a: EvalArgs) -> anyhow::Result<()> {
     let mut cfg = match &a.config {
         Some(p) => {
-            let text = std::fs::read_to_string(p).with_context(|| format!("reading the protocol config {}", p.display()))?;
-            serde_json::from_str::<ProtocolConfig>(&text).with_context(|| format!("parsing the protocol config {}", p.display()))?
+            let text = std::fs::read_to_string(p)
+                .with_context(|| format!("reading the protocol config {}", p.display()))?;
+            serde_json::from_str::<ProtocolConfig>(&text)
+                .with_context(|| format!("parsing the protocol config {}", p.display()))?
         }
         None => ProtocolConfig::default(),
     };
@@ -66,37 +68,81 @@ fn eval(a: EvalArgs) -> anyhow::Result<()> {
     if a.threads == Some(0) {
         bail!("--threads 0: expected at least 1 thread");
     }
-    let data = PeerData::try_load(&a.data).with_context(|| format!("loading the peer data folder {}", a.data.display()))?;
+    let data = PeerData::try_load(&a.data)
+        .with_context(|| format!("loading the peer data folder {}", a.data.display()))?;
     let indices = data.spread_sample(a.limit.unwrap_or(usize::MAX));
-    let run = RunOptions { threads: a.threads, progress: !a.json };
-    let report =
-        compare_with_peer(&data, &indices, &cfg, run).with_context(|| format!("evaluating the grasps of {}", a.data.display()))?;
+    let run = RunOptions {
+        threads: a.threads,
+        progress: !a.json,
+    };
+    let report = compare_with_peer(&data, &indices, &cfg, run)
+        .with_context(|| format!("evaluating the grasps of {}", a.data.display()))?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
         return Ok(());
     }
     let c = &report.confusion;
-    println!("DexGraspBench protocol on {} grasps of {} (approach: {:?})", report.grasps, a.data.display(), cfg.approach);
+    println!(
+        "DexGraspBench protocol on {} grasps of {} (approach: {:?})",
+        report.grasps,
+        a.data.display(),
+        cfg.approach
+    );
     println!();
     println!("                 peer success  peer failure");
-    println!("ours success     {:>12}  {:>12}", c.both_success, c.ours_success_peer_failure);
-    println!("ours failure     {:>12}  {:>12}", c.ours_failure_peer_success, c.both_failure);
+    println!(
+        "ours success     {:>12}  {:>12}",
+        c.both_success, c.ours_success_peer_failure
+    );
+    println!(
+        "ours failure     {:>12}  {:>12}",
+        c.ours_failure_peer_success, c.both_failure
+    );
     println!();
-    println!("agreement        {:.2}% ({} of {})", 100.0 * report.agreement, c.both_success + c.both_failure, c.total());
+    println!(
+        "agreement        {:.2}% ({} of {})",
+        100.0 * report.agreement,
+        c.both_success + c.both_failure,
+        c.total()
+    );
     println!("success (ours)   {:.2}%", 100.0 * report.ours_success_rate);
     println!("success (peer)   {:.2}%", 100.0 * report.peer_success_rate);
-    match (report.mean_abs_delta_pos_diff_m, report.mean_abs_delta_angle_diff_deg) {
-        (Some(dp), Some(da)) => println!("mean |Δ delta_pos| {:.4} mm, mean |Δ delta_angle| {:.3}° (grasps both call successful)", dp * 1e3, da),
+    match (
+        report.mean_abs_delta_pos_diff_m,
+        report.mean_abs_delta_angle_diff_deg,
+    ) {
+        (Some(dp), Some(da)) => println!(
+            "mean |Δ delta_pos| {:.4} mm, mean |Δ delta_angle| {:.3}° (grasps both call successful)",
+            dp * 1e3,
+            da
+        ),
         _ => println!("mean |Δ delta_pos|: no grasp both call successful"),
     }
-    println!("throughput       {:.2} grasps/s ({:.1} s wall, {} threads)", report.grasps_per_s, report.wall_s, report.threads);
+    println!(
+        "throughput       {:.2} grasps/s ({:.1} s wall, {} threads)",
+        report.grasps_per_s, report.wall_s, report.threads
+    );
     println!();
-    println!("{:<52} {:>6} {:>8} {:>8} {:>7}", "object", "grasps", "ours %", "peer %", "agree %");
+    println!(
+        "{:<52} {:>6} {:>8} {:>8} {:>7}",
+        "object", "grasps", "ours %", "peer %", "agree %"
+    );
     for (name, r) in &report.per_object {
         let pct = |k: usize| 100.0 * k as f64 / r.grasps.max(1) as f64;
-        println!("{:<52} {:>6} {:>8.2} {:>8.2} {:>7.2}", name, r.grasps, pct(r.ours_success), pct(r.peer_success), pct(r.agree));
+        println!(
+            "{:<52} {:>6} {:>8.2} {:>8.2} {:>7.2}",
+            name,
+            r.grasps,
+            pct(r.ours_success),
+            pct(r.peer_success),
+            pct(r.agree)
+        );
     }
-    let disagreements: Vec<_> = report.details.iter().filter(|d| d.ours.success != d.peer.success).collect();
+    let disagreements: Vec<_> = report
+        .details
+        .iter()
+        .filter(|d| d.ours.success != d.peer.success)
+        .collect();
     if !disagreements.is_empty() {
         println!();
         println!("disagreements (ours Δpos mm / Δangle° vs peer's):");

@@ -55,26 +55,45 @@ pub fn run(args: Args) -> Result<()> {
     let pool = ObjectPool::builtin();
     match args.command {
         Sub::Object(a) => {
-            let object = ObjectContext::try_new(pool.asset(&a.id).with_context(|| format!("object `{}`", a.id))?)?;
+            let object = ObjectContext::try_new(
+                pool.asset(&a.id)
+                    .with_context(|| format!("object `{}`", a.id))?,
+            )?;
             std::fs::create_dir_all(&a.out).with_context(|| a.out.display().to_string())?;
-            for (im, v) in object.object_views(&RenderConfig::with_size(a.size))?.iter().zip(ObjectView::ALL) {
+            for (im, v) in object
+                .object_views(&RenderConfig::with_size(a.size))?
+                .iter()
+                .zip(ObjectView::ALL)
+            {
                 let p = a.out.join(format!("object_{}.png", v.name()));
                 im.save_png(&p)?;
                 println!("{}", p.display());
             }
         }
         Sub::Grasp(a) => {
-            let records = odg_synth::shard::read_parquet(&a.shard).with_context(|| format!("reading {}", a.shard.display()))?;
+            let records = odg_synth::shard::read_parquet(&a.shard)
+                .with_context(|| format!("reading {}", a.shard.display()))?;
             let Some(r) = records.iter().find(|r| r.grasp_index == a.grasp_index) else {
-                bail!("{} has no grasp with index {} ({} rows)", a.shard.display(), a.grasp_index, records.len());
+                bail!(
+                    "{} has no grasp with index {} ({} rows)",
+                    a.shard.display(),
+                    a.grasp_index,
+                    records.len()
+                );
             };
-            let object = ObjectContext::try_new(pool.asset(&r.object_id).with_context(|| format!("object `{}`", r.object_id))?)?;
+            let object = ObjectContext::try_new(
+                pool.asset(&r.object_id)
+                    .with_context(|| format!("object `{}`", r.object_id))?,
+            )?;
             let hand = HandContext::try_shadow_default().context("loading the Shadow Hand")?;
             let key = odg_data::scene::grasp_key(&r.object_id, r.grasp_index, r.seed);
-            let scene = GraspScene::try_new(&hand, &object, &key, &r.grasp).map_err(|s| anyhow::anyhow!("{}: {}", s.what, s.reason))?;
+            let scene = GraspScene::try_new(&hand, &object, &key, &r.grasp)
+                .map_err(|s| anyhow::anyhow!("{}: {}", s.what, s.reason))?;
             let cfg = RenderConfig::with_size(a.size);
             std::fs::create_dir_all(&a.out).with_context(|| a.out.display().to_string())?;
-            let views = scene.grasp_views(&object, &cfg).map_err(|s| anyhow::anyhow!("{}: {}", s.what, s.reason))?;
+            let views = scene
+                .grasp_views(&object, &cfg)
+                .map_err(|s| anyhow::anyhow!("{}: {}", s.what, s.reason))?;
             for (im, v) in views.iter().zip(GraspView::ALL) {
                 let p = a.out.join(format!("grasp_{}.png", v.name()));
                 im.save_png(&p)?;

@@ -73,7 +73,10 @@ struct ReportArgs {
 fn parse_shard(s: &str) -> Result<(usize, usize)> {
     let bad = || anyhow::anyhow!("--shard {s:?}: expected i/n with 0 <= i < n, like 0/4");
     let (i, n) = s.split_once('/').ok_or_else(bad)?;
-    let (i, n): (usize, usize) = (i.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
+    let (i, n): (usize, usize) = (
+        i.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
     if n == 0 || i >= n {
         return Err(bad());
     }
@@ -81,15 +84,24 @@ fn parse_shard(s: &str) -> Result<(usize, usize)> {
 }
 
 fn read_config(path: &Path) -> Result<SynthConfig> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("reading synthesis config {}", path.display()))?;
-    serde_json::from_str(&text).with_context(|| format!("synthesis config {} is not a valid SynthConfig (see docs/SYNTH.md)", path.display()))
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("reading synthesis config {}", path.display()))?;
+    serde_json::from_str(&text).with_context(|| {
+        format!(
+            "synthesis config {} is not a valid SynthConfig (see docs/SYNTH.md)",
+            path.display()
+        )
+    })
 }
 
 pub fn run(args: Args) -> Result<()> {
     if let Some(SynthCommand::Report(r)) = args.command {
         return report(&r);
     }
-    let out = args.out.clone().context("--out DIR is required (the folder the shards go to)")?;
+    let out = args
+        .out
+        .clone()
+        .context("--out DIR is required (the folder the shards go to)")?;
     let (shard_i, shard_n) = parse_shard(&args.shard)?;
     if args.per_object == 0 {
         bail!("--per-object 0: expected at least 1 grasp per object");
@@ -101,7 +113,10 @@ pub fn run(args: Args) -> Result<()> {
     if let Some(n) = args.iterations {
         config.optimizer.iterations = n;
     }
-    config.optimizer.try_validate().context("synthesis config")?;
+    config
+        .optimizer
+        .try_validate()
+        .context("synthesis config")?;
     if let Some(t) = args.threads {
         if t == 0 {
             bail!("--threads 0: expected at least 1");
@@ -114,19 +129,43 @@ pub fn run(args: Args) -> Result<()> {
         all
     } else {
         for id in &args.objects {
-            pool.info(id).with_context(|| format!("--objects: unknown object {id:?} (see `opendexgrasp objects list`)"))?;
+            pool.info(id).with_context(|| {
+                format!("--objects: unknown object {id:?} (see `opendexgrasp objects list`)")
+            })?;
         }
         args.objects.clone()
     };
-    let mine: Vec<String> = ids.into_iter().enumerate().filter(|(k, _)| k % shard_n == shard_i).map(|(_, id)| id).collect();
+    let mine: Vec<String> = ids
+        .into_iter()
+        .enumerate()
+        .filter(|(k, _)| k % shard_n == shard_i)
+        .map(|(_, id)| id)
+        .collect();
     let hand = odg_hand::HandModel::try_shadow_default().context("loading the Shadow Hand")?;
-    let hand = odg_synth::adapters::hand::synth_hand(hand).context("preparing the hand for synthesis")?;
+    let hand =
+        odg_synth::adapters::hand::synth_hand(hand).context("preparing the hand for synthesis")?;
     let load = |id: &str| -> std::result::Result<ObjectInput, String> {
         let asset = pool.asset(id).map_err(|e| e.to_string())?;
-        Ok(ObjectInput { id: asset.id, category: asset.category, mesh: asset.mesh, face_parts: asset.face_parts, part_names: asset.parts.iter().map(|p| p.name.clone()).collect() })
+        Ok(ObjectInput {
+            id: asset.id,
+            category: asset.category,
+            mesh: asset.mesh,
+            face_parts: asset.face_parts,
+            part_names: asset.parts.iter().map(|p| p.name.clone()).collect(),
+        })
     };
     let show = std::io::IsTerminal::is_terminal(&std::io::stderr());
-    let report = run_objects(&hand, &mine, load, &out, args.per_object, args.seed, &config, show).with_context(|| format!("synthesis into {}", out.display()))?;
+    let report = run_objects(
+        &hand,
+        &mine,
+        load,
+        &out,
+        args.per_object,
+        args.seed,
+        &config,
+        show,
+    )
+    .with_context(|| format!("synthesis into {}", out.display()))?;
     println!(
         "objects: {} synthesised, {} already finished, {} without a valid grasp; kept {} of {} candidates (yield {:.1}%) in {:.1} s: {:.3} simulation-validated grasps/s",
         report.objects_done,
@@ -134,12 +173,19 @@ pub fn run(args: Args) -> Result<()> {
         report.objects_without_grasp.len(),
         report.kept,
         report.candidates,
-        if report.candidates > 0 { 100.0 * report.kept as f64 / report.candidates as f64 } else { 0.0 },
+        if report.candidates > 0 {
+            100.0 * report.kept as f64 / report.candidates as f64
+        } else {
+            0.0
+        },
         report.seconds,
         report.grasps_per_second()
     );
     let s = report.stage_seconds;
-    println!("time: optimise {:.1} s, pregrasp/squeeze/metrics {:.1} s, simulate {:.1} s", s.optimize, s.postprocess, s.simulate);
+    println!(
+        "time: optimise {:.1} s, pregrasp/squeeze/metrics {:.1} s, simulate {:.1} s",
+        s.optimize, s.postprocess, s.simulate
+    );
     for (id, reason) in &report.objects_without_grasp {
         println!("  {id}: {reason}");
     }
@@ -147,10 +193,15 @@ pub fn run(args: Args) -> Result<()> {
 }
 
 fn report(args: &ReportArgs) -> Result<()> {
-    let r = odg_synth::report::try_report(&args.out).with_context(|| format!("reading the synthesis folder {}", args.out.display()))?;
-    println!("{:<16} {:>7} {:>6} {:>10} {:>7} {:>9} {:>10} {:>9}", "category", "objects", "kept", "candidates", "yield%", "six-dir%", "depth_mm", "diversity");
+    let r = odg_synth::report::try_report(&args.out)
+        .with_context(|| format!("reading the synthesis folder {}", args.out.display()))?;
+    println!(
+        "{:<16} {:>7} {:>6} {:>10} {:>7} {:>9} {:>10} {:>9}",
+        "category", "objects", "kept", "candidates", "yield%", "six-dir%", "depth_mm", "diversity"
+    );
     for c in r.categories.iter().chain(std::iter::once(&r.total)) {
-        let opt = |v: Option<f64>, scale: f64| v.map_or("-".to_string(), |v| format!("{:.2}", v * scale));
+        let opt =
+            |v: Option<f64>, scale: f64| v.map_or("-".to_string(), |v| format!("{:.2}", v * scale));
         println!(
             "{:<16} {:>7} {:>6} {:>10} {:>7.1} {:>9} {:>10} {:>9}",
             c.category,
@@ -167,7 +218,8 @@ fn report(args: &ReportArgs) -> Result<()> {
         println!("no grasp: {id}: {reason}");
     }
     if let Some(path) = &args.json {
-        std::fs::write(path, serde_json::to_string_pretty(&r)?).with_context(|| format!("writing {}", path.display()))?;
+        std::fs::write(path, serde_json::to_string_pretty(&r)?)
+            .with_context(|| format!("writing {}", path.display()))?;
     }
     Ok(())
 }

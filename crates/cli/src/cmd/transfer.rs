@@ -6,7 +6,9 @@ use anyhow::{Context, Result, bail};
 use clap::Subcommand;
 use odg_objects::{CategorySizePair, ObjectPool, PartRole};
 use odg_transfer::align::{pair_finished, pair_stem, run_pair, write_manifest};
-use odg_transfer::demos::{DEMO_FORMAT, DemoConfig, DemoFile, DemoPose, Demonstration, curate_demos, read_demo_file};
+use odg_transfer::demos::{
+    DEMO_FORMAT, DemoConfig, DemoFile, DemoPose, Demonstration, curate_demos, read_demo_file,
+};
 use odg_transfer::{TransferConfig, prepare};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -96,7 +98,8 @@ fn select_pairs(pool: &ObjectPool, names: &[String]) -> Result<Vec<CategorySizeP
 }
 
 fn hand() -> Result<odg_synth::SynthHand<odg_hand::HandModel>> {
-    let h = odg_hand::HandModel::try_shadow_default().context("loading the Shadow Hand (run bash scripts/setup)")?;
+    let h = odg_hand::HandModel::try_shadow_default()
+        .context("loading the Shadow Hand (run bash scripts/setup)")?;
     odg_synth::adapters::hand::synth_hand(h).context("preparing the hand")
 }
 
@@ -108,30 +111,48 @@ pub fn run(args: Args) -> Result<()> {
     let demos_dir = args.demos.expect("clap requires --demos");
     let out = args.out.expect("clap requires --out");
     let config: TransferConfig = match &args.config {
-        Some(p) => serde_json::from_str(&std::fs::read_to_string(p).with_context(|| format!("reading --config {}", p.display()))?)
-            .with_context(|| format!("--config {}: not a TransferConfig", p.display()))?,
+        Some(p) => serde_json::from_str(
+            &std::fs::read_to_string(p)
+                .with_context(|| format!("reading --config {}", p.display()))?,
+        )
+        .with_context(|| format!("--config {}: not a TransferConfig", p.display()))?,
         None => TransferConfig::default(),
     };
     let pool = ObjectPool::builtin();
     let hand = hand()?;
     let model = odg_hand::HandModel::try_shadow_default().context("loading the Shadow Hand")?;
     if !demos_dir.is_dir() {
-        bail!("--demos {}: not a folder of demonstration files", demos_dir.display());
+        bail!(
+            "--demos {}: not a folder of demonstration files",
+            demos_dir.display()
+        );
     }
     let mut files: Vec<PathBuf> = std::fs::read_dir(&demos_dir)
         .with_context(|| format!("reading --demos {}", demos_dir.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "json") && !p.to_string_lossy().ends_with(".yield.json"))
+        .filter(|p| {
+            p.extension().is_some_and(|x| x == "json")
+                && !p.to_string_lossy().ends_with(".yield.json")
+        })
         .collect();
     files.sort();
     if files.is_empty() {
-        bail!("--demos {}: no *.json demonstration files", demos_dir.display());
+        bail!(
+            "--demos {}: no *.json demonstration files",
+            demos_dir.display()
+        );
     }
     let mut by_object: BTreeMap<String, Vec<odg_core::GraspAction>> = BTreeMap::new();
     for f in &files {
         let file = read_demo_file(f, &model)?;
         for (i, d) in file.demonstrations.iter().enumerate() {
-            pool.info(&d.object_id).with_context(|| format!("{}: demonstrations[{i}].object_id {:?} is not in the pool", f.display(), d.object_id))?;
+            pool.info(&d.object_id).with_context(|| {
+                format!(
+                    "{}: demonstrations[{i}].object_id {:?} is not in the pool",
+                    f.display(),
+                    d.object_id
+                )
+            })?;
             let a = d.try_action(&model).map_err(anyhow::Error::msg)?;
             by_object.entry(d.object_id.clone()).or_default().push(a);
         }
@@ -139,19 +160,36 @@ pub fn run(args: Args) -> Result<()> {
     let wanted = select_pairs(&pool, &args.pairs)?;
     std::fs::create_dir_all(&out).with_context(|| format!("creating --out {}", out.display()))?;
     for (object, demos) in &by_object {
-        let Some(pair) = wanted.iter().find(|p| p.instance_ids.contains(object)) else { continue };
+        let Some(pair) = wanted.iter().find(|p| p.instance_ids.contains(object)) else {
+            continue;
+        };
         let mut pair = pair.clone();
         pair.representative_id = object.clone();
         if pair_finished(&out, &pair) {
             println!("{}: finished earlier, skipped", pair_stem(&pair));
             continue;
         }
-        let r = run_pair(&hand, &pool, &pair, demos, &config, &out, args.seed, args.max_targets)
-            .with_context(|| format!("transferring the demonstrations of {object}"))?;
+        let r = run_pair(
+            &hand,
+            &pool,
+            &pair,
+            demos,
+            &config,
+            &out,
+            args.seed,
+            args.max_targets,
+        )
+        .with_context(|| format!("transferring the demonstrations of {object}"))?;
         let worst = r.chamfer_m.values().fold(0.0f64, |m, v| m.max(*v));
         println!(
             "{}: {} demos → {} targets, {}/{} transfers kept, DeepSDF Chamfer ≤ {:.2} mm, {:.0} s",
-            pair_stem(&pair), r.demonstrations, r.targets.len(), r.transfer_successes, r.transfer_attempts, 1e3 * worst, r.seconds
+            pair_stem(&pair),
+            r.demonstrations,
+            r.targets.len(),
+            r.transfer_successes,
+            r.transfer_attempts,
+            1e3 * worst,
+            r.seconds
         );
     }
     let m = write_manifest(&out, &config)?;
@@ -160,11 +198,18 @@ pub fn run(args: Args) -> Result<()> {
         m.pairs, m.demonstrations, m.transfer_attempts, m.transfer_successes, m.transfer_ratio
     );
     if !args.no_annotate {
-        let hand_ctx = odg_data::HandContext::try_shadow_default().context("loading the Shadow Hand")?;
+        let hand_ctx =
+            odg_data::HandContext::try_shadow_default().context("loading the Shadow Hand")?;
         for sub in ["demo", "transfer"] {
             let dir = out.join(sub);
-            let options = odg_data::AnnotateOptions::new(odg_data::Annotator::Offline(odg_annotate::OfflineAnnotator { seed: args.seed, ..Default::default() }));
-            let rep = odg_data::annotate_scale(&dir, &pool, &hand_ctx, &options).with_context(|| format!("annotating {}", dir.display()))?;
+            let options = odg_data::AnnotateOptions::new(odg_data::Annotator::Offline(
+                odg_annotate::OfflineAnnotator {
+                    seed: args.seed,
+                    ..Default::default()
+                },
+            ));
+            let rep = odg_data::annotate_scale(&dir, &pool, &hand_ctx, &options)
+                .with_context(|| format!("annotating {}", dir.display()))?;
             println!("annotated {}: {rep:?}", dir.display());
         }
     }
@@ -174,8 +219,13 @@ pub fn run(args: Args) -> Result<()> {
 fn run_demos(args: DemosArgs) -> Result<()> {
     let pool = ObjectPool::builtin();
     let hand = hand()?;
-    std::fs::create_dir_all(&args.out).with_context(|| format!("creating --out {}", args.out.display()))?;
-    let config = DemoConfig { per_pair: args.per_pair, max_rounds: args.max_rounds, ..DemoConfig::default() };
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating --out {}", args.out.display()))?;
+    let config = DemoConfig {
+        per_pair: args.per_pair,
+        max_rounds: args.max_rounds,
+        ..DemoConfig::default()
+    };
     for pair in select_pairs(&pool, &args.pairs)? {
         let stem = pair_stem(&pair);
         let path = args.out.join(format!("{stem}.json"));
@@ -183,7 +233,13 @@ fn run_demos(args: DemosArgs) -> Result<()> {
             println!("{stem}: written earlier, skipped");
             continue;
         }
-        let use_parts: Vec<String> = pool.category(&pair.category)?.parts.iter().filter(|p| p.role == PartRole::Use).map(|p| p.name.clone()).collect();
+        let use_parts: Vec<String> = pool
+            .category(&pair.category)?
+            .parts
+            .iter()
+            .filter(|p| p.role == PartRole::Use)
+            .map(|p| p.name.clone())
+            .collect();
         let mut object = match prepare(&pool, &pair.representative_id, args.seed) {
             Ok(o) => o,
             Err(e) => {
@@ -191,15 +247,26 @@ fn run_demos(args: DemosArgs) -> Result<()> {
                 continue;
             }
         };
-        let c = curate_demos(&hand, &mut object, &use_parts, &config, &odg_synth::pipeline::SynthConfig::default(), args.seed)?;
+        let c = curate_demos(
+            &hand,
+            &mut object,
+            &use_parts,
+            &config,
+            &odg_synth::pipeline::SynthConfig::default(),
+            args.seed,
+        )?;
         let file = DemoFile {
             format: DEMO_FORMAT.into(),
-            demonstrations: c.records.iter().map(|r| Demonstration {
-                object_id: r.object_id.clone(),
-                pose: DemoPose::Action(r.grasp.to_vec()),
-                instructions: vec![],
-                provenance: "curated-synthetic".into(),
-            }).collect(),
+            demonstrations: c
+                .records
+                .iter()
+                .map(|r| Demonstration {
+                    object_id: r.object_id.clone(),
+                    pose: DemoPose::Action(r.grasp.to_vec()),
+                    instructions: vec![],
+                    provenance: "curated-synthetic".into(),
+                })
+                .collect(),
         };
         let yield_path = args.out.join(format!("{stem}.yield.json"));
         std::fs::write(&yield_path, serde_json::to_string_pretty(&serde_json::json!({
@@ -207,10 +274,16 @@ fn run_demos(args: DemosArgs) -> Result<()> {
             "wanted": args.per_pair, "candidates": c.candidates, "rounds": c.rounds, "use_parts": use_parts,
         }))?).with_context(|| format!("writing {}", yield_path.display()))?;
         let tmp = args.out.join(format!("{stem}.json.part"));
-        std::fs::write(&tmp, serde_json::to_string_pretty(&file)?).with_context(|| format!("writing {}", tmp.display()))?;
+        std::fs::write(&tmp, serde_json::to_string_pretty(&file)?)
+            .with_context(|| format!("writing {}", tmp.display()))?;
         std::fs::rename(&tmp, &path).with_context(|| format!("writing {}", path.display()))?;
-        println!("{stem}: {} of {} curated demonstrations on {} from {} candidates", c.records.len(), args.per_pair, pair.representative_id, c.candidates);
+        println!(
+            "{stem}: {} of {} curated demonstrations on {} from {} candidates",
+            c.records.len(),
+            args.per_pair,
+            pair.representative_id,
+            c.candidates
+        );
     }
     Ok(())
 }
-
