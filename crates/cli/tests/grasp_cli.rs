@@ -2,74 +2,21 @@
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::sync::{Arc, OnceLock};
+use std::sync::OnceLock;
 
 use odg_model::config::OdgModelConfig;
-use odg_train::batch::TrainingExample;
-use odg_train::config::{StageConfig, TrainConfig};
-use odg_train::trainer::{TrainData, TrainOptions, train};
+
+mod common;
 
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_opendexgrasp"))
 }
 
-/// A 3-step tiny checkpoint (shared by the tests of this file).
+/// A 3-step tiny checkpoint shared by the tests of this file.
 fn tiny_checkpoint() -> &'static Path {
     static DIR: OnceLock<(tempfile::TempDir, PathBuf)> = OnceLock::new();
-    &DIR.get_or_init(|| {
-        let minilm = odg_core::paths::minilm_dir();
-        assert!(
-            minilm.join("model.safetensors").exists(),
-            "{} missing: run bash scripts/setup",
-            minilm.display()
-        );
-        let mc = OdgModelConfig::tiny_for_tests();
-        let view_len = 3 * 3 * 16 * 16;
-        let ex = |i: usize| TrainingExample {
-            object_id: format!("o{i}"),
-            points: Arc::new(
-                (0..mc.num_points * 6)
-                    .map(|k| ((k * 7 + i) % 13) as f32 / 200.0)
-                    .collect(),
-            ),
-            views: Arc::new(vec![0.5; view_len]),
-            instruction: "pour water from the mug".into(),
-            action: (0..31).map(|k| ((k + i) % 5) as f64 * 0.1).collect(),
-            affordance: None,
-        };
-        let mut tc = TrainConfig::small();
-        tc.batch_size = 2;
-        tc.coverage = StageConfig {
-            steps: 3,
-            warmup_steps: 1,
-            min_lr_ratio: 0.01,
-        };
-        tc.alignment = StageConfig {
-            steps: 0,
-            warmup_steps: 0,
-            min_lr_ratio: 0.01,
-        };
-        let tmp = tempfile::tempdir().expect("tempdir");
-        let out = train(
-            &mc,
-            &tc,
-            &TrainData {
-                coverage: (0..4).map(ex).collect(),
-                alignment: vec![],
-            },
-            &TrainOptions {
-                out_dir: tmp.path().to_path_buf(),
-                resume: false,
-                stop_after: None,
-                progress: false,
-                minilm_dir: minilm,
-            },
-        )
-        .expect("tiny training run");
-        let dir = out.checkpoint_dir;
-        (tmp, dir)
-    })
-    .1
+    &DIR.get_or_init(|| common::train_tiny_checkpoint("pour water from the mug"))
+        .1
 }
 
 fn grasp(args: &[&str]) -> std::process::Output {
