@@ -54,8 +54,17 @@ impl ScriptedServer {
                 std::thread::spawn(move || {
                     let now = f.fetch_add(1, Ordering::SeqCst) + 1;
                     p.fetch_max(now, Ordering::SeqCst);
-                    let _ = serve(stream, &s, &b);
-                    f.fetch_sub(1, Ordering::SeqCst);
+                    // A request stops being in flight just before its answer is written:
+                    // counting until after the write would overlap with the client's next
+                    // request, which may start as soon as it has read this answer.
+                    let done = std::sync::Once::new();
+                    let finish = || {
+                        done.call_once(|| {
+                            f.fetch_sub(1, Ordering::SeqCst);
+                        })
+                    };
+                    let _ = serve(stream, &s, &b, &finish);
+                    finish();
                 });
             }
         });
@@ -98,6 +107,7 @@ fn serve(
     stream: TcpStream,
     script: &Mutex<VecDeque<Reply>>,
     bodies: &Mutex<Vec<String>>,
+    finish: &dyn Fn(),
 ) -> std::io::Result<()> {
     let mut reader = BufReader::new(stream.try_clone()?);
     let mut content_length = 0usize;
@@ -132,6 +142,7 @@ fn serve(
         .push(String::from_utf8_lossy(&body).into_owned());
     let mut stream = stream;
     let respond = |stream: &mut TcpStream, code: u16, body: &str| {
+        finish();
         let head = format!(
             "HTTP/1.1 {code} X\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n",
             body.len()
