@@ -113,6 +113,12 @@ pub struct Qwen3VlConfig {
     /// Hidden states taken for DiT conditioning (paper: 18): the outputs of text layers
     /// `1..=num_conditioning_layers`.
     pub num_conditioning_layers: usize,
+    /// A Hugging Face Qwen3-VL folder (`config.json` + safetensors), e.g. a download of
+    /// `Qwen/Qwen3-VL-4B-Instruct`, loaded by
+    /// [`crate::model::encoder::qwen3_vl::Qwen3VlEncoder::try_from_config`], which checks the
+    /// fields above against its `config.json`. Default: unset (the config only sizes the model).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weights_dir: Option<std::path::PathBuf>,
 }
 
 /// One multi-scale-grouping set-abstraction stage of PointNet++.
@@ -267,6 +273,7 @@ impl Qwen3VlConfig {
             vision_num_position_embeddings: 2304,
             deepstack_visual_indexes: vec![5, 11, 17],
             num_conditioning_layers: 18,
+            weights_dir: None,
         }
     }
 }

@@ -1,8 +1,10 @@
 //! Vision-language encoders: the interface ([`Conditioning`], `L` hidden states `[B, S, d_vl]`)
 //! and the `minilm-views` implementation (frozen [`minilm::MiniLm`] + trainable
-//! [`views::ViewTextFusion`]).
+//! [`views::ViewTextFusion`]); and [`qwen3_vl`], the burn port of the paper's Qwen3-VL backbone
+//! ([`qwen3_vl::Qwen3VlEncoder::encode`] returns the same [`Conditioning`]).
 
 pub mod minilm;
+pub mod qwen3_vl;
 pub mod text;
 pub mod views;
 
