@@ -11,12 +11,16 @@ Qwen3-VL checkpoints (`config.json` + `model.safetensors`), and records one forw
   `hidden_states` [L+1, 1, S, d] (float32; index 0 = the input embeddings after the image
   features are scattered in, index l = what HF's `output_hidden_states` gives for text layer
   l, the last one after the final RMSNorm), `image_embeds` [num_image_tokens, d] (the
-  vision merger's output) and `deepstack_<k>` [num_image_tokens, d] (DeepStack merger k).
+  vision merger's output) and `deepstack_<k>` [num_image_tokens, d] (DeepStack merger k);
+- `processor.safetensors`: an RGB image in [0, 1] `image` [3, 8, 16] and the patches the
+  Hugging Face Qwen2-VL/Qwen3-VL image processor makes of it (`patches` [8, 96]: normalised
+  with mean = std = 0.5 as Qwen3-VL's preprocessor_config.json says, patch 4, merge 2,
+  temporal patch 2; no resize).
 
 Pinned versions (the fixture was made with exactly these; CPU torch from PyPI):
 
     python3 -m venv /tmp/model-venv
-    /tmp/model-venv/bin/pip install torch==2.15.0 transformers==5.27.1 safetensors==0.8.0
+    /tmp/model-venv/bin/pip install torch==2.15.0 transformers==5.27.1 safetensors==0.8.0 pillow==13.0.0
     /tmp/model-venv/bin/python scripts/qwen3_vl_fixture.py
 
 The fixture is a few hundred kB; the Rust test is `qwen3_vl::tests::hidden_states_match_hf`.
@@ -27,6 +31,7 @@ import pathlib
 import torch
 from safetensors.torch import save_file
 from transformers import Qwen3VLConfig, Qwen3VLForConditionalGeneration
+from transformers.models.qwen2_vl.image_processing_pil_qwen2_vl import Qwen2VLImageProcessorPil
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 OUT = ROOT / "crates" / "model" / "tests" / "fixtures" / "qwen3_vl_tiny"
@@ -155,6 +160,16 @@ def main():
     for k, feats in enumerate(image_out.deepstack_features):
         outputs[f"deepstack_{k}"] = torch.cat(feats, dim=0).contiguous()
     save_file(outputs, str(OUT / "outputs.safetensors"))
+    # The processor's patch layout (no resize: the image is already a multiple of patch*merge).
+    image = torch.rand(3, 8, 16)
+    proc = Qwen2VLImageProcessorPil()
+    normalised = ((image.numpy() - 0.5) / 0.5).astype("float32")
+    patches, gh, gw = proc.patchify(normalised, patch_size=4, merge_size=2, temporal_patch_size=2)
+    assert (gh, gw) == (2, 4)
+    save_file(
+        {"image": image.contiguous(), "patches": torch.from_numpy(patches.copy()).contiguous()},
+        str(OUT / "processor.safetensors"),
+    )
     summary = {
         "transformers": __import__("transformers").__version__,
         "torch": torch.__version__,

@@ -15,7 +15,8 @@
 //!
 //! Files: [`config`] (config.json → architecture, check against the model config),
 //! [`loader`] (safetensors by HF name), [`rope`] (M-RoPE, `get_rope_index`, 2-D vision RoPE),
-//! [`vision`], [`merger`] (patch and DeepStack mergers), [`text`], [`error`].
+//! [`vision`], [`merger`] (patch and DeepStack mergers), [`text`], [`processor`] (RGB image →
+//! normalised patches, the HF processor's layout), [`error`].
 //!
 //! Not ported: videos (`pixel_values_videos`), the LM head and generation (only hidden states
 //! are needed), KV caching.
@@ -24,6 +25,7 @@ pub mod config;
 pub mod error;
 pub mod loader;
 pub mod merger;
+pub mod processor;
 pub mod rope;
 pub mod text;
 pub mod vision;

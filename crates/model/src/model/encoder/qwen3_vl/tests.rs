@@ -400,3 +400,29 @@ fn config_mismatch_names_the_field() {
         "{e}"
     );
 }
+
+#[test]
+fn patches_match_the_hf_processor() {
+    let bytes = std::fs::read(fixture_dir().join("processor.safetensors"))
+        .expect("processor fixture (run scripts/qwen3_vl_fixture.py)");
+    let (shape, image) = Fixture::f32(&bytes, "image");
+    let (pshape, expected) = Fixture::f32(&bytes, "patches");
+    let arch = Qwen3VlArch::from_file(&fixture_dir().join("config.json")).unwrap();
+    let patcher = processor::ImagePatcher::for_vision(&arch.vision);
+    let (patches, grid) = patcher.patchify(&image, shape[1], shape[2]).unwrap();
+    assert_eq!(grid, [1, 2, 4]);
+    assert_eq!(pshape, vec![8, 96]);
+    let diff = max_abs_diff(&patches, &expected);
+    assert!(
+        diff < 1e-6,
+        "patches differ from the HF processor by {diff}"
+    );
+
+    let e = patcher.patchify(&image, 8, 12).unwrap_err().to_string();
+    assert!(e.contains("8 x 12") && e.contains("multiples of 8"), "{e}");
+    let e = patcher
+        .patchify(&image[..100], 8, 16)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("100 values"), "{e}");
+}
