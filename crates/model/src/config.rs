@@ -44,8 +44,11 @@ pub enum EncoderConfig {
     /// the views, and a small trainable fusion transformer whose layers' outputs are `{H^l}`.
     /// The CPU default; a stand-in for Qwen3-VL that keeps real pretrained language weights.
     MinilmViews(MinilmViewsConfig),
-    /// The paper's Qwen3-VL backbone. Only its configuration and parameter count exist in this
-    /// crate; building a model with it returns [`ModelError::InvalidConfig`] (not ported yet).
+    /// The paper's Qwen3-VL backbone, ported in [`crate::model::encoder::qwen3_vl`]: load it
+    /// with [`crate::model::encoder::qwen3_vl::Qwen3VlEncoder::try_from_config`] (needs
+    /// `weights_dir`) and call `encode` for the conditioning. [`crate::model::OdgModel::try_new`]
+    /// still returns [`ModelError::InvalidConfig`] for it: its observation path takes MiniLM
+    /// states and views, not Qwen3-VL inputs.
     Qwen3Vl(Qwen3VlConfig),
 }
 

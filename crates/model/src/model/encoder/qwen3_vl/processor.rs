@@ -53,7 +53,8 @@ impl ImagePatcher {
         };
         let (p, m, t) = (self.patch_size, self.merge_size, self.temporal_patch_size);
         let unit = p * m;
-        if height == 0 || width == 0 || height % unit != 0 || width % unit != 0 {
+        if height == 0 || width == 0 || !height.is_multiple_of(unit) || !width.is_multiple_of(unit)
+        {
             return Err(bad(format!(
                 "size {height} x {width}: both sides must be positive multiples of {unit} (patch {p} x merge {m}); resize first"
             )));

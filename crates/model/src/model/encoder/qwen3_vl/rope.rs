@@ -54,13 +54,13 @@ pub fn rope_index(
             input_ids[row].len()
         )));
     }
-    if let Some(v) = valid {
-        if v.len() != batch || v.iter().any(|r| r.len() != seq) {
-            return Err(Qwen3VlError::BadInput {
-                name: "valid".into(),
-                reason: format!("expected [{batch}, {seq}] like input_ids"),
-            });
-        }
+    if let Some(v) = valid
+        && (v.len() != batch || v.iter().any(|r| r.len() != seq))
+    {
+        return Err(Qwen3VlError::BadInput {
+            name: "valid".into(),
+            reason: format!("expected [{batch}, {seq}] like input_ids"),
+        });
     }
     let m2 = spatial_merge_size * spatial_merge_size;
     let mut grids = image_grid_thw.iter().enumerate();

@@ -216,10 +216,10 @@ impl TextModel {
                 self.head_dim,
             );
             states.push(x.clone());
-            if let Some(ds) = deepstack {
-                if let Some(feat) = ds.embeds.get(i) {
-                    x = x + scatter_rows(feat.clone(), ds.gather_index.clone(), shape);
-                }
+            if let Some(ds) = deepstack
+                && let Some(feat) = ds.embeds.get(i)
+            {
+                x = x + scatter_rows(feat.clone(), ds.gather_index.clone(), shape);
             }
         }
         let last = states.pop().expect("at least the embeddings");
