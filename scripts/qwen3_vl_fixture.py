@@ -12,6 +12,10 @@ Qwen3-VL checkpoints (`config.json` + `model.safetensors`), and records one forw
   features are scattered in, index l = what HF's `output_hidden_states` gives for text layer
   l, the last one after the final RMSNorm), `image_embeds` [num_image_tokens, d] (the
   vision merger's output) and `deepstack_<k>` [num_image_tokens, d] (DeepStack merger k);
+- `batch.safetensors`: a batch of two rows, the second LEFT-padded to the first one's length
+  (`attention_mask` 0) with an image of 2 x 2 patches: `input_ids`, `attention_mask`,
+  `mm_token_type_ids` [2, S], `pixel_values`, `image_grid_thw` (three images, row 0's first),
+  `position_ids` [3, 2, S] and `hidden_states` [L+1, 2, S, d] (compare valid positions only);
 - `processor.safetensors`: an RGB image in [0, 1] `image` [3, 8, 16] and the patches the
   Hugging Face Qwen2-VL/Qwen3-VL image processor makes of it (`patches` [8, 96]: normalised
   with mean = std = 0.5 as Qwen3-VL's preprocessor_config.json says, patch 4, merge 2,
@@ -160,6 +164,47 @@ def main():
     for k, feats in enumerate(image_out.deepstack_features):
         outputs[f"deepstack_{k}"] = torch.cat(feats, dim=0).contiguous()
     save_file(outputs, str(OUT / "outputs.safetensors"))
+    # A batch: row 1 is shorter and left-padded (HF computes its positions over valid tokens).
+    row1 = [9, VISION_START, IMAGE_TOKEN, VISION_END, 21, 22]
+    pad = len(ids) - len(row1)
+    batch_ids = torch.tensor([ids, [0] * pad + row1], dtype=torch.int64)
+    batch_mask = torch.ones_like(batch_ids)
+    batch_mask[1, :pad] = 0
+    batch_grid = torch.tensor([[1, 4, 4], [1, 2, 6], [1, 2, 2]], dtype=torch.int64)
+    batch_pixels = torch.cat([pixel_values, torch.randn(4, patch_len)], dim=0)
+    batch_types = (batch_ids == IMAGE_TOKEN).to(torch.int64)
+    with torch.no_grad():
+        batch_pos, _ = model.model.get_rope_index(
+            batch_ids,
+            mm_token_type_ids=batch_types,
+            image_grid_thw=batch_grid,
+            attention_mask=batch_mask,
+        )
+        batch_out = model.model(
+            input_ids=batch_ids,
+            attention_mask=batch_mask,
+            pixel_values=batch_pixels,
+            image_grid_thw=batch_grid,
+            mm_token_type_ids=batch_types,
+            output_hidden_states=True,
+            use_cache=False,
+        )
+    batch_hidden = torch.stack(batch_out.hidden_states, dim=0).contiguous()
+    # Row 0 is the single-row case: batching must not change it.
+    assert torch.allclose(batch_hidden[:, 0], hidden[:, 0], atol=1e-5)
+    save_file(
+        {
+            "input_ids": batch_ids,
+            "attention_mask": batch_mask,
+            "mm_token_type_ids": batch_types,
+            "pixel_values": batch_pixels.contiguous(),
+            "image_grid_thw": batch_grid,
+            "position_ids": batch_pos.contiguous(),
+            "hidden_states": torch.nan_to_num(batch_hidden),
+        },
+        str(OUT / "batch.safetensors"),
+    )
+
     # The processor's patch layout (no resize: the image is already a multiple of patch*merge).
     image = torch.rand(3, 8, 16)
     proc = Qwen2VLImageProcessorPil()

@@ -426,3 +426,69 @@ fn patches_match_the_hf_processor() {
         .to_string();
     assert!(e.contains("100 values"), "{e}");
 }
+
+#[test]
+fn left_padded_batch_matches_hf() {
+    let device = Device::flex();
+    let model = Qwen3Vl::load(&fixture_dir(), &device).unwrap();
+    let bytes = std::fs::read(fixture_dir().join("batch.safetensors"))
+        .expect("batch fixture (run scripts/qwen3_vl_fixture.py)");
+    let (shape, ids) = Fixture::i64(&bytes, "input_ids");
+    let (_, mask) = Fixture::i64(&bytes, "attention_mask");
+    let (_, grid) = Fixture::i64(&bytes, "image_grid_thw");
+    let (px_shape, px) = Fixture::f32(&bytes, "pixel_values");
+    let (b, s) = (shape[0], shape[1]);
+    let input = Qwen3VlInput {
+        input_ids: ids
+            .chunks(s)
+            .map(|r| r.iter().map(|&x| x as u32).collect())
+            .collect(),
+        valid: Some(
+            mask.chunks(s)
+                .map(|r| r.iter().map(|&x| x == 1).collect())
+                .collect(),
+        ),
+        pixel_values: Some(Tensor::from_data(
+            TensorData::new(px, [px_shape[0], px_shape[1]]),
+            &device,
+        )),
+        image_grid_thw: grid
+            .chunks(3)
+            .map(|g| [g[0] as usize, g[1] as usize, g[2] as usize])
+            .collect(),
+    };
+    assert!(mask.contains(&0), "the fixture's second row is padded");
+
+    let positions = model.rope_index(&input).unwrap();
+    let (_, hf_pos) = Fixture::i64(&bytes, "position_ids");
+    for axis in 0..3 {
+        assert_eq!(
+            positions.ids[axis],
+            hf_pos[axis * b * s..(axis + 1) * b * s].to_vec(),
+            "axis {axis}"
+        );
+    }
+
+    let states = model.hidden_states(&input).unwrap();
+    let (hshape, hf) = Fixture::f32(&bytes, "hidden_states");
+    let d = hshape[3];
+    assert_eq!(states.len(), hshape[0]);
+    for (l, state) in states.into_iter().enumerate() {
+        let ours = values(state);
+        let theirs = &hf[l * b * s * d..(l + 1) * b * s * d];
+        // Padding positions hold garbage on both sides: compare the valid ones.
+        let mut diff = 0f32;
+        for (p, &m) in mask.iter().enumerate() {
+            if m == 1 {
+                diff = diff.max(max_abs_diff(
+                    &ours[p * d..(p + 1) * d],
+                    &theirs[p * d..(p + 1) * d],
+                ));
+            }
+        }
+        assert!(
+            diff < 1e-4,
+            "batched hidden state {l} differs from HF by {diff} at valid positions"
+        );
+    }
+}
