@@ -455,3 +455,91 @@ impl Qwen3VlArch {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The layout of Qwen3-VL-4B-Instruct's `config.json` (transformers 4.57: `rope_scaling`
+    /// + an integer `rope_theta`; the vision `model_type` of early checkpoints).
+    const QWEN3_VL_4B_CONFIG: &str = r#"{
+      "architectures": ["Qwen3VLForConditionalGeneration"],
+      "image_token_id": 151655, "model_type": "qwen3_vl",
+      "text_config": {
+        "attention_bias": false, "attention_dropout": 0.0, "bos_token_id": 151643,
+        "dtype": "bfloat16", "eos_token_id": 151645, "head_dim": 128, "hidden_act": "silu",
+        "hidden_size": 2560, "initializer_range": 0.02, "intermediate_size": 9728,
+        "max_position_embeddings": 262144, "model_type": "qwen3_vl_text",
+        "num_attention_heads": 32, "num_hidden_layers": 36, "num_key_value_heads": 8,
+        "rms_norm_eps": 1e-06,
+        "rope_scaling": {"mrope_interleaved": true, "mrope_section": [24, 20, 20], "rope_type": "default"},
+        "rope_theta": 5000000, "tie_word_embeddings": true, "use_cache": true, "vocab_size": 151936
+      },
+      "tie_word_embeddings": true, "transformers_version": "4.57.0.dev0", "video_token_id": 151656,
+      "vision_config": {
+        "deepstack_visual_indexes": [5, 11, 17], "depth": 24, "hidden_act": "gelu_pytorch_tanh",
+        "hidden_size": 1024, "in_channels": 3, "initializer_range": 0.02, "intermediate_size": 4096,
+        "model_type": "qwen3_vl", "num_heads": 16, "num_position_embeddings": 2304,
+        "out_hidden_size": 2560, "patch_size": 16, "spatial_merge_size": 2, "temporal_patch_size": 2
+      },
+      "vision_end_token_id": 151653, "vision_start_token_id": 151652
+    }"#;
+
+    #[test]
+    fn the_4b_config_layout_is_read_and_matches_the_paper_config() {
+        let path = Path::new("Qwen3-VL-4B-Instruct/config.json");
+        let root: Value = serde_json::from_str(QWEN3_VL_4B_CONFIG).unwrap();
+        let arch = Qwen3VlArch::from_json(&root, path).unwrap();
+        assert_eq!(arch.text.mrope_section, [24, 20, 20]);
+        assert_eq!(arch.text.rope_theta, 5_000_000.0);
+        assert_eq!(arch.vision.rope_theta, 10_000.0);
+        assert!(arch.vision.gelu_tanh && arch.tie_word_embeddings);
+        arch.check(&Qwen3VlConfig::qwen3_vl_4b(), path).unwrap();
+        assert_eq!(arch.to_model_config(18, None), Qwen3VlConfig::qwen3_vl_4b());
+    }
+
+    #[test]
+    fn unsupported_values_name_the_field() {
+        let path = Path::new("config.json");
+        let with = |edit: &dyn Fn(&mut Value)| {
+            let mut root: Value = serde_json::from_str(QWEN3_VL_4B_CONFIG).unwrap();
+            edit(&mut root);
+            Qwen3VlArch::from_json(&root, path).unwrap_err().to_string()
+        };
+        let e = with(&|r| r["text_config"]["rope_scaling"]["rope_type"] = "yarn".into());
+        assert!(
+            e.contains("text_config.rope_scaling.rope_type") && e.contains("yarn"),
+            "{e}"
+        );
+        let e = with(&|r| r["text_config"]["rope_scaling"]["mrope_interleaved"] = false.into());
+        assert!(e.contains("mrope_interleaved"), "{e}");
+        let e = with(&|r| r["model_type"] = "qwen2_5_vl".into());
+        assert!(e.contains("model_type") && e.contains("qwen2_5_vl"), "{e}");
+        let e =
+            with(&|r| r["vision_config"]["deepstack_visual_indexes"] = serde_json::json!([5, 30]));
+        assert!(
+            e.contains("deepstack_visual_indexes") && e.contains("below depth = 24"),
+            "{e}"
+        );
+        let e = with(&|r| r["vision_config"]["num_position_embeddings"] = 2300.into());
+        assert!(
+            e.contains("num_position_embeddings") && e.contains("square"),
+            "{e}"
+        );
+        let e = with(&|r| {
+            r["text_config"]
+                .as_object_mut()
+                .unwrap()
+                .remove("hidden_size");
+        });
+        assert!(
+            e.contains("text_config.hidden_size") && e.contains("missing"),
+            "{e}"
+        );
+        let e = with(&|r| r["text_config"]["num_key_value_heads"] = 7.into());
+        assert!(
+            e.contains("num_key_value_heads") && e.contains("divisor"),
+            "{e}"
+        );
+    }
+}
