@@ -33,11 +33,65 @@ pub struct ScriptedServer {
     peak_in_flight: Arc<AtomicUsize>,
 }
 
+type Wrap = Arc<dyn Fn(TcpStream) -> std::io::Result<Box<dyn ReadWrite>> + Send + Sync>;
+
+/// A connection the server reads a request from and writes the answer to.
+pub trait ReadWrite: Read + Write + Send {}
+impl<T: Read + Write + Send> ReadWrite for T {}
+
 impl ScriptedServer {
-    /// Starts a server answering by `script`.
+    /// Starts a plain-HTTP server answering by `script`.
     pub fn start(script: Vec<Reply>) -> std::io::Result<ScriptedServer> {
+        Self::start_with(script, "http", Arc::new(|s| Ok(Box::new(s))))
+    }
+
+    /// Starts an HTTPS server answering by `script`, with the certificate chain and private
+    /// key of the PEM files (`base_url` is `https://localhost:<port>/v1`, so the certificate
+    /// must name `localhost`).
+    #[cfg(feature = "tls")]
+    // ring, as the client (see `vlm::tls::client_config`).
+    #[allow(deprecated)]
+    pub fn start_tls(
+        script: Vec<Reply>,
+        cert_chain_pem: &std::path::Path,
+        key_pem: &std::path::Path,
+    ) -> std::io::Result<ScriptedServer> {
+        use rustls::pki_types::pem::PemObject;
+        use rustls::pki_types::{CertificateDer, PrivateKeyDer};
+        let io = |e: &dyn std::fmt::Display| std::io::Error::other(e.to_string());
+        let chain: Vec<CertificateDer<'static>> = CertificateDer::pem_file_iter(cert_chain_pem)
+            .map_err(|e| io(&e))?
+            .collect::<Result<_, _>>()
+            .map_err(|e| io(&e))?;
+        let key = PrivateKeyDer::from_pem_file(key_pem).map_err(|e| io(&e))?;
+        let config = Arc::new(
+            rustls::ServerConfig::builder_with_provider(Arc::new(
+                rustls::crypto::ring::default_provider(),
+            ))
+            .with_safe_default_protocol_versions()
+            .map_err(|e| io(&e))?
+            .with_no_client_auth()
+            .with_single_cert(chain, key)
+            .map_err(|e| io(&e))?,
+        );
+        Self::start_with(
+            script,
+            "https",
+            Arc::new(move |tcp| {
+                let conn = rustls::ServerConnection::new(config.clone()).map_err(|e| io(&e))?;
+                Ok(Box::new(rustls::StreamOwned::new(conn, tcp)))
+            }),
+        )
+    }
+
+    fn start_with(script: Vec<Reply>, scheme: &str, wrap: Wrap) -> std::io::Result<ScriptedServer> {
         let listener = TcpListener::bind("127.0.0.1:0")?;
-        let base_url = format!("http://{}/v1", listener.local_addr()?);
+        let port = listener.local_addr()?.port();
+        let base_url = if scheme == "https" {
+            format!("https://localhost:{port}/v1")
+        } else {
+            format!("http://127.0.0.1:{port}/v1")
+        };
         let script = Arc::new(Mutex::new(VecDeque::from(script)));
         let bodies = Arc::new(Mutex::new(Vec::new()));
         let in_flight = Arc::new(AtomicUsize::new(0));
@@ -51,7 +105,11 @@ impl ScriptedServer {
         std::thread::spawn(move || {
             for stream in listener.incoming().flatten() {
                 let (s, b, f, p) = (s.clone(), b.clone(), f.clone(), p.clone());
+                let wrap = wrap.clone();
                 std::thread::spawn(move || {
+                    let Ok(stream) = wrap(stream) else {
+                        return;
+                    };
                     let now = f.fetch_add(1, Ordering::SeqCst) + 1;
                     p.fetch_max(now, Ordering::SeqCst);
                     // A request stops being in flight just before its answer is written:
@@ -104,12 +162,12 @@ impl ScriptedServer {
 }
 
 fn serve(
-    stream: TcpStream,
+    stream: Box<dyn ReadWrite>,
     script: &Mutex<VecDeque<Reply>>,
     bodies: &Mutex<Vec<String>>,
     finish: &dyn Fn(),
 ) -> std::io::Result<()> {
-    let mut reader = BufReader::new(stream.try_clone()?);
+    let mut reader = BufReader::new(stream);
     let mut content_length = 0usize;
     loop {
         let mut line = String::new();
@@ -140,8 +198,8 @@ fn serve(
         .lock()
         .expect("bodies lock")
         .push(String::from_utf8_lossy(&body).into_owned());
-    let mut stream = stream;
-    let respond = |stream: &mut TcpStream, code: u16, body: &str| {
+    let stream = reader.get_mut();
+    let respond = |stream: &mut Box<dyn ReadWrite>, code: u16, body: &str| {
         finish();
         let head = format!(
             "HTTP/1.1 {code} X\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n",
@@ -154,16 +212,16 @@ fn serve(
     match reply {
         Some(Reply::Content(c)) => {
             let body = serde_json::json!({"choices": [{"index": 0, "message": {"role": "assistant", "content": c}}]}).to_string();
-            respond(&mut stream, 200, &body)
+            respond(stream, 200, &body)
         }
-        Some(Reply::RawBody(b)) => respond(&mut stream, 200, &b),
+        Some(Reply::RawBody(b)) => respond(stream, 200, &b),
         Some(Reply::Status(code)) => {
-            respond(&mut stream, code, "{\"error\": \"scripted failure\"}")
+            respond(stream, code, "{\"error\": \"scripted failure\"}")
         }
         Some(Reply::Hang(d)) => {
             std::thread::sleep(d);
             Ok(())
         }
-        None => respond(&mut stream, 500, "{\"error\": \"empty script\"}"),
+        None => respond(stream, 500, "{\"error\": \"empty script\"}"),
     }
 }

@@ -62,6 +62,11 @@ pub struct VlmConfig {
     /// Answer token limit. Default 1024.
     #[serde(default = "d_tokens")]
     pub max_tokens: u32,
+    /// PEM file of the certificate authority (or authorities) an `https` endpoint's
+    /// certificate is checked against, instead of the public roots (webpki-roots): for a
+    /// self-hosted server with a private or self-signed CA. Needs the `tls` feature.
+    #[serde(default)]
+    pub ca_cert_pem: Option<std::path::PathBuf>,
 }
 
 fn d_timeout() -> f64 {
@@ -96,6 +101,7 @@ impl VlmConfig {
             backoff_max_s: d_max(),
             temperature: d_temp(),
             max_tokens: d_tokens(),
+            ca_cert_pem: None,
         }
     }
 
@@ -115,10 +121,27 @@ impl VlmConfig {
             return bad(
                 "base_url",
                 format!(
-                    "{:?} is https, but this build has no TLS: rebuild with `--features odg-annotate/tls` or use a local http endpoint",
+                    "{:?} is https, but this build has no TLS: build odg-annotate with its default `tls` feature or use a local http endpoint",
                     self.base_url
                 ),
             );
+        }
+        if let Some(p) = &self.ca_cert_pem {
+            if !cfg!(feature = "tls") {
+                return bad(
+                    "ca_cert_pem",
+                    format!(
+                        "{}: a CA certificate needs the `tls` feature, which this build lacks",
+                        p.display()
+                    ),
+                );
+            }
+            if !p.is_file() {
+                return bad(
+                    "ca_cert_pem",
+                    format!("{}: no such file (expected a PEM certificate)", p.display()),
+                );
+            }
         }
         if self.model.trim().is_empty() {
             return bad("model", format!("empty: set --vlm-model or {ENV_MODEL}"));
@@ -200,11 +223,18 @@ impl VlmClient {
     pub fn try_new(config: VlmConfig) -> Result<Self, AnnotateError> {
         config.validate()?;
         let timeout = Duration::from_secs_f64(config.timeout_s);
-        let agent = ureq::AgentBuilder::new()
+        #[allow(unused_mut)]
+        let mut builder = ureq::AgentBuilder::new()
             .timeout_connect(timeout)
-            .timeout(timeout)
-            .build();
-        Ok(VlmClient { config, agent })
+            .timeout(timeout);
+        #[cfg(feature = "tls")]
+        if let Some(pem) = &config.ca_cert_pem {
+            builder = builder.tls_config(std::sync::Arc::new(tls::client_config(pem)?));
+        }
+        Ok(VlmClient {
+            config,
+            agent: builder.build(),
+        })
     }
 
     /// The settings.
@@ -363,3 +393,52 @@ fn extract_content(text: &str) -> Result<String, String> {
 
 #[cfg(test)]
 mod tests;
+
+/// TLS with a private certificate authority (rustls, ring provider).
+#[cfg(feature = "tls")]
+pub mod tls {
+    use crate::error::AnnotateError;
+    use rustls::pki_types::CertificateDer;
+    use rustls::pki_types::pem::PemObject;
+    use std::path::Path;
+    use std::sync::Arc;
+
+    /// The certificates of a PEM file (at least one), errors naming the file.
+    pub fn read_certificates(pem: &Path) -> Result<Vec<CertificateDer<'static>>, AnnotateError> {
+        let bad = |reason: String| AnnotateError::BadConfig {
+            field: "ca_cert_pem",
+            reason: format!("{}: {reason}", pem.display()),
+        };
+        let certs: Vec<CertificateDer<'static>> = CertificateDer::pem_file_iter(pem)
+            .map_err(|e| bad(e.to_string()))?
+            .collect::<Result<_, _>>()
+            .map_err(|e| bad(format!("not a PEM certificate file: {e}")))?;
+        if certs.is_empty() {
+            return Err(bad("no CERTIFICATE block in the file".into()));
+        }
+        Ok(certs)
+    }
+
+    /// A client config that trusts exactly the CA certificates in `pem`.
+    // ring, as ureq 2's own TLS: rustls 0.23.48 deprecates it for lacking post-quantum key
+    // exchange, and its successor (aws-lc-rs) needs cmake and NASM to build.
+    #[allow(deprecated)]
+    pub fn client_config(pem: &Path) -> Result<rustls::ClientConfig, AnnotateError> {
+        let mut roots = rustls::RootCertStore::empty();
+        for c in read_certificates(pem)? {
+            roots
+                .add(c)
+                .map_err(|e| AnnotateError::BadConfig {
+                    field: "ca_cert_pem",
+                    reason: format!("{}: not a usable CA certificate: {e}", pem.display()),
+                })?;
+        }
+        Ok(rustls::ClientConfig::builder_with_provider(Arc::new(
+            rustls::crypto::ring::default_provider(),
+        ))
+        .with_safe_default_protocol_versions()
+        .expect("ring supports the default protocol versions")
+        .with_root_certificates(roots)
+        .with_no_client_auth())
+    }
+}

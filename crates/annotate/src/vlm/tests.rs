@@ -158,3 +158,61 @@ fn concurrency_limit_bounds_requests_in_flight() {
     );
     assert_eq!(server.requests(), 8);
 }
+
+#[cfg(feature = "tls")]
+fn tls_file(name: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("testdata/tls")
+        .join(name)
+}
+
+#[cfg(feature = "tls")]
+#[test]
+fn https_endpoint_with_a_private_ca_is_annotated_and_an_untrusted_one_is_refused() {
+    let server = ScriptedServer::start_tls(
+        vec![Reply::Content(valid_json(true))],
+        &tls_file("localhost.pem"),
+        &tls_file("localhost.key"),
+    )
+    .unwrap();
+    assert!(server.base_url.starts_with("https://localhost:"));
+    let views = vec![vec![137u8, 80, 78, 71]; 6];
+    // Trusting the test CA: the answer comes back over TLS and passes validation.
+    let mut c = VlmConfig::new(&server.base_url, "test-vlm", None);
+    c.max_attempts = 1;
+    c.timeout_s = 5.0;
+    c.ca_cert_pem = Some(tls_file("ca.pem"));
+    let ok = VlmClient::try_new(c)
+        .unwrap()
+        .annotate(&facts("knife/000#1"), &views)
+        .unwrap();
+    assert!(ok.record.annotation.functional);
+    assert_eq!(server.requests(), 1);
+    // With the public roots only, the self-made CA is not trusted: the handshake fails and
+    // no request body reaches the server.
+    let mut c = VlmConfig::new(&server.base_url, "test-vlm", None);
+    c.max_attempts = 1;
+    c.timeout_s = 5.0;
+    let err = VlmClient::try_new(c)
+        .unwrap()
+        .annotate(&facts("knife/000#2"), &views)
+        .unwrap_err();
+    let reason = &err.failures[0].reason;
+    assert!(
+        reason.to_lowercase().contains("certificate") || reason.contains("UnknownIssuer"),
+        "{reason}"
+    );
+    assert_eq!(server.requests(), 1);
+}
+
+#[cfg(feature = "tls")]
+#[test]
+fn a_ca_file_that_is_missing_or_not_pem_is_named() {
+    let mut c = VlmConfig::new("https://localhost:1/v1", "m", None);
+    c.ca_cert_pem = Some(tls_file("nope.pem"));
+    let e = VlmClient::try_new(c.clone()).unwrap_err().to_string();
+    assert!(e.contains("nope.pem") && e.contains("ca_cert_pem"), "{e}");
+    c.ca_cert_pem = Some(tls_file("README.md"));
+    let e = VlmClient::try_new(c).unwrap_err().to_string();
+    assert!(e.contains("README.md"), "{e}");
+}
