@@ -84,6 +84,12 @@ pub fn aggregate(records: &[&SampleRecord]) -> GroupMetrics {
 pub struct MethodRow {
     pub name: String,
     pub groups: Vec<(String, Option<GroupMetrics>)>,
+    /// Every sample of the folder pooled (the ablation and pose-generation tables' "averaged
+    /// over the four splits").
+    pub all: Option<GroupMetrics>,
+    /// The functional samples pooled (the ablation table's alignment / perceptual column is
+    /// over the functional splits only, as in the paper).
+    pub functional: Option<GroupMetrics>,
 }
 
 /// Reads a result folder; the row is named after the folder.
@@ -107,7 +113,14 @@ pub fn method_row(dir: &Path) -> Result<MethodRow> {
             )
         })
         .collect();
-    Ok(MethodRow { name, groups })
+    let all: Vec<&SampleRecord> = records.iter().collect();
+    let func: Vec<&SampleRecord> = records.iter().filter(|r| r.group.functional).collect();
+    Ok(MethodRow {
+        name,
+        groups,
+        all: (!all.is_empty()).then(|| aggregate(&all)),
+        functional: (!func.is_empty()).then(|| aggregate(&func)),
+    })
 }
 
 const COLS: [&str; 8] = [
@@ -222,6 +235,106 @@ pub fn latex(rows: &[MethodRow]) -> String {
     s
 }
 
+/// Cells of the ablation table: SIV, PD, SD, SR, Div over all splits, alignment over the
+/// functional splits; with `time`, seconds per grasp (the pose-generation table).
+fn summary_cells(r: &MethodRow, time: bool) -> Vec<String> {
+    let f = |v: Option<f64>, d: usize| v.map_or("–".to_string(), |x| format!("{x:.d$}"));
+    let a = r.all.as_ref();
+    let mut c = vec![
+        f(a.and_then(|m| m.siv_cm3), 2),
+        f(a.and_then(|m| m.pd_cm), 2),
+        f(a.and_then(|m| m.sd_cm), 2),
+        f(a.and_then(|m| m.sr_percent), 1),
+        f(a.and_then(|m| m.style_diversity), 3),
+        f(r.functional.as_ref().and_then(|m| m.alignment_percent), 1),
+    ];
+    if time {
+        c.push(f(a.and_then(|m| m.seconds_per_grasp), 3));
+    }
+    c
+}
+
+const SUMMARY_COLS: [&str; 7] = [
+    "SIV cm³ ↓",
+    "PD cm ↓",
+    "SD cm ↓",
+    "SR % ↑",
+    "Div ↑",
+    "Align % (func) ↑",
+    "Time s ↓",
+];
+
+/// The ablation table (paper Table 3 layout: one row per folder, metrics pooled over the four
+/// splits, alignment over the functional ones) and, with `time`, the pose-generation table
+/// (paper Table 7: the same plus seconds per grasp), as markdown.
+pub fn markdown_summary(rows: &[MethodRow], time: bool) -> String {
+    let n = if time { 7 } else { 6 };
+    let mut s = format!(
+        "| method | samples | {} |\n|---|---|{}\n",
+        SUMMARY_COLS[..n].join(" | "),
+        "---|".repeat(n)
+    );
+    for r in rows {
+        let samples = r.all.as_ref().map_or(0, |m| m.samples);
+        s.push_str(&format!(
+            "| {} | {} | {} |\n",
+            r.name,
+            samples,
+            summary_cells(r, time).join(" | ")
+        ));
+    }
+    s
+}
+
+/// The ablation / pose-generation table as LaTeX (booktabs).
+pub fn latex_summary(rows: &[MethodRow], time: bool) -> String {
+    let mut cols = vec![
+        "SIV$\\downarrow$",
+        "PD$\\downarrow$",
+        "SD$\\downarrow$",
+        "SR(\\%)$\\uparrow$",
+        "Style Div.$\\uparrow$",
+        "Align(\\%)$\\uparrow$",
+    ];
+    if time {
+        cols.push("Time (s)$\\downarrow$");
+    }
+    let mut s = format!(
+        "\\begin{{tabular}}{{l{}}}\n\\toprule\nMethod & {} \\\\\n\\midrule\n",
+        "c".repeat(cols.len()),
+        cols.join(" & ")
+    );
+    for r in rows {
+        let c: Vec<String> = summary_cells(r, time)
+            .into_iter()
+            .map(|x| if x == "–" { "--".into() } else { x })
+            .collect();
+        s.push_str(&format!("{} & {} \\\\\n", tex_escape(&r.name), c.join(" & ")));
+    }
+    s.push_str("\\bottomrule\n\\end{tabular}\n");
+    s
+}
+
+/// All three tables as one markdown document: main (per group), ablation, pose generation.
+pub fn markdown_all(rows: &[MethodRow]) -> String {
+    format!(
+        "## Main results (per split)\n\n{}## Ablation (pooled over the four splits; alignment over the functional splits)\n\n{}\n## Pose generation vs. optimisation (with time per grasp)\n\n{}",
+        markdown(rows),
+        markdown_summary(rows, false),
+        markdown_summary(rows, true)
+    )
+}
+
+/// All three tables as LaTeX.
+pub fn latex_all(rows: &[MethodRow]) -> String {
+    format!(
+        "% Main results\n{}% Ablation (pooled over the four splits)\n{}\n% Pose generation vs. optimisation\n{}",
+        latex(rows),
+        latex_summary(rows, false),
+        latex_summary(rows, true)
+    )
+}
+
 /// Reads `dirs` and writes `out/results.md`, `out/results.tex`, `out/results.json`.
 pub fn write_report(dirs: &[&Path], out: &Path) -> Result<Vec<MethodRow>> {
     let rows = dirs
@@ -234,8 +347,8 @@ pub fn write_report(dirs: &[&Path], out: &Path) -> Result<Vec<MethodRow>> {
     };
     std::fs::create_dir_all(out).map_err(io(out))?;
     for (name, text) in [
-        ("results.md", markdown(&rows)),
-        ("results.tex", latex(&rows)),
+        ("results.md", markdown_all(&rows)),
+        ("results.tex", latex_all(&rows)),
         (
             "results.json",
             serde_json::to_string_pretty(&rows).expect("rows serialise"),
@@ -317,12 +430,24 @@ mod tests {
                 .enumerate()
                 .map(|(i, g)| (g.name().into(), (i == 0).then(|| m.clone())))
                 .collect(),
+            all: Some(m.clone()),
+            functional: Some(m.clone()),
         };
         let md = markdown(std::slice::from_ref(&row));
         assert!(
             md.contains("| odg_model | 2 (1 failed) | 3.00 | 0.50 | 25.0 | 1.00 | 25.0 |"),
             "{md}"
         );
+        let summary = markdown_summary(std::slice::from_ref(&row), true);
+        // SIV, PD, SD, SR, Div, Align (functional), time.
+        assert!(
+            summary.contains("| odg_model | 2 | 3.00 | 0.50 | 1.00 | 25.0 | 0.200 | 25.0 | 0.100 |"),
+            "{summary}"
+        );
+        let ablation = markdown_summary(std::slice::from_ref(&row), false);
+        assert!(!ablation.contains("Time"), "{ablation}");
+        let all = latex_all(std::slice::from_ref(&row));
+        assert!(all.contains("Time (s)") && all.contains("odg\\_model & 3.00 & 0.50 & 1.00 & 25.0"), "{all}");
         let tex = latex(&[row]);
         assert!(tex.contains("odg\\_model & 3.00 & 0.50 & 25.0"), "{tex}");
         assert!(tex.contains("Functional seen") && tex.contains("Non-functional unseen"));
