@@ -26,6 +26,7 @@ pub mod metrics;
 pub mod parts;
 pub mod primitives;
 pub mod sample;
+pub mod sdf_grid;
 pub mod solid;
 pub mod validate;
 pub mod voxel;

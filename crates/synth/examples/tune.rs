@@ -36,12 +36,8 @@ fn main() {
         t.elapsed().as_secs_f64(),
         prepared.hull.min_width_m()
     );
-    let obj = odg_synth::SynthObject {
-        id: id.into(),
-        surface: &prepared.solid,
-        surface_points: prepared.surface_points.clone(),
-        bounds: Some(prepared.solid.aabb()),
-    };
+    let surface = prepared.energy_surface();
+    let obj = prepared.synth_object(&surface);
     let t = Instant::now();
     let batch = odg_synth::optimize::optimize_batch(
         &hand,

@@ -1,16 +1,18 @@
 //! Synthesis of one object end to end: candidates → energy filter → pregrasp / squeeze and
 //! metrics → depth filter → MuJoCo (both protocols) → kept records and the object's yield.
 
+use crate::adapters::object::GriddedSolid;
 use crate::energy::{EnergyWeights, SynthHand, SynthObject};
 use crate::error::SynthError;
 use crate::init::{Hull, InitConfig};
 use crate::kinematics::Kinematics;
 use crate::optimize::{Candidate, OptimizerConfig, optimize_batch};
-use crate::shard::{GraspRecord, ObjectSummary};
-use crate::surface::PointGrid;
+use crate::shard::{FailureCounts, GraspRecord, ObjectSummary};
+use crate::surface::{PointGrid, SurfaceQuery};
 use odg_core::grasp_file::ParsedGrasp;
 use odg_core::math::Point3;
 use odg_core::{ACTION_DIM, GraspAction, Mesh, NUM_FINGER_JOINTS};
+use odg_geom::sdf_grid::{SdfGrid, SdfGridConfig};
 use odg_geom::{PartLabels, Solid};
 use odg_sim::{GraspEvaluation, Protocol, SimConfig, Simulator};
 use serde::{Deserialize, Serialize};
@@ -92,6 +94,12 @@ pub struct SynthConfig {
     pub max_graspable_width_m: f64,
     /// Objects whose hull is thinner than this somewhere... are too thin, metres (default 0.002).
     pub min_graspable_width_m: f64,
+    /// Answer the energies' signed-distance queries from a precomputed grid (default true;
+    /// false: the exact mesh queries, about ten times slower). Depth, contacts, squeeze and the
+    /// filters always use the exact solid.
+    pub use_sdf_grid: bool,
+    /// Layout of that grid (default 2 mm cells, a 3 cm band around the object's box).
+    pub sdf_grid: SdfGridConfig,
 }
 
 impl Default for SynthConfig {
@@ -107,6 +115,8 @@ impl Default for SynthConfig {
             object_surface_points: 2000,
             max_graspable_width_m: 0.16,
             min_graspable_width_m: 0.002,
+            use_sdf_grid: true,
+            sdf_grid: SdfGridConfig::default(),
         }
     }
 }
@@ -137,6 +147,8 @@ pub struct PreparedObject {
     pub surface_points: PointGrid,
     pub hull: Hull,
     pub simulator: Simulator,
+    /// The signed-distance grid of `solid`, when `SynthConfig::use_sdf_grid`.
+    pub sdf_grid: Option<SdfGrid>,
 }
 
 impl std::fmt::Debug for PreparedObject {
@@ -197,6 +209,11 @@ impl PreparedObject {
             });
         }
         let simulator = Simulator::try_new(mesh, &SimConfig::default()).map_err(|e| bad(&e))?;
+        let sdf_grid = if config.use_sdf_grid {
+            Some(SdfGrid::try_build(&solid, &config.sdf_grid).map_err(|e| bad(&e))?)
+        } else {
+            None
+        };
         Ok(PreparedObject {
             id: id.into(),
             category: category.into(),
@@ -205,15 +222,51 @@ impl PreparedObject {
             surface_points: PointGrid::new(samples.points, 0.01),
             hull,
             simulator,
+            sdf_grid,
         })
     }
 
-    fn synth_object(&self) -> SynthObject<'_> {
+    /// What the energies query: the grid (exact outside its band) or the exact solid.
+    pub fn energy_surface(&self) -> EnergySurface<'_> {
+        match &self.sdf_grid {
+            Some(grid) => EnergySurface::Grid(GriddedSolid {
+                grid,
+                solid: &self.solid,
+            }),
+            None => EnergySurface::Exact(&self.solid),
+        }
+    }
+
+    /// The object as the energies see it, querying `surface` (from [`Self::energy_surface`]).
+    pub fn synth_object<'a>(&'a self, surface: &'a EnergySurface<'a>) -> SynthObject<'a> {
         SynthObject {
             id: self.id.clone(),
-            surface: &self.solid,
+            surface,
             surface_points: self.surface_points.clone(),
             bounds: Some(self.solid.aabb()),
+        }
+    }
+}
+
+/// The signed-distance source of the energies (see [`PreparedObject::energy_surface`]).
+#[derive(Clone, Copy, Debug)]
+pub enum EnergySurface<'a> {
+    Grid(GriddedSolid<'a>),
+    Exact(&'a Solid),
+}
+
+impl SurfaceQuery for EnergySurface<'_> {
+    #[inline]
+    fn query(&self, p: &Point3) -> crate::surface::SurfaceSample {
+        match self {
+            EnergySurface::Grid(g) => g.query(p),
+            EnergySurface::Exact(s) => SurfaceQuery::query(*s, p),
+        }
+    }
+    fn bounds(&self) -> Option<(Point3, Point3)> {
+        match self {
+            EnergySurface::Grid(g) => g.bounds(),
+            EnergySurface::Exact(s) => SurfaceQuery::bounds(*s),
         }
     }
 }
@@ -333,11 +386,13 @@ pub fn synthesize_object<K: Kinematics>(
     seed: u64,
 ) -> Result<(Vec<GraspRecord>, ObjectSummary, StageSeconds), SynthError> {
     let start = Instant::now();
-    let synth_object = object.synth_object();
+    let surface = object.energy_surface();
+    let synth_object = object.synth_object(&surface);
     let max_candidates = per_object * config.max_candidates_per_grasp.max(1);
     let mut stages = StageSeconds::default();
     let mut records: Vec<GraspRecord> = Vec::new();
     let (mut candidates, mut passed_energy, mut passed_depth, mut passed_sim) = (0, 0, 0, 0);
+    let mut failures = FailureCounts::default();
     while records.len() < per_object && candidates < max_candidates {
         let count = config.batch_size.max(1).min(max_candidates - candidates);
         let t = Instant::now();
@@ -356,6 +411,10 @@ pub fn synthesize_object<K: Kinematics>(
         candidates += count;
         let t = Instant::now();
         let f = &config.filters;
+        for c in &batch {
+            failures.force_closure += (c.terms.force_closure > f.max_force_closure) as usize;
+            failures.distance += (c.terms.distance_m > f.max_distance_m) as usize;
+        }
         let energetic: Vec<&Candidate> = batch
             .iter()
             .filter(|c| {
@@ -378,6 +437,8 @@ pub fn synthesize_object<K: Kinematics>(
             let p = p?;
             if p.1 <= f.max_penetration_depth_m {
                 shallow.push(p);
+            } else {
+                failures.depth += 1;
             }
         }
         passed_depth += shallow.len();
@@ -394,6 +455,14 @@ pub fn synthesize_object<K: Kinematics>(
         let sims: Vec<GraspEvaluation> = object.simulator.evaluate_batch(&parsed, Protocol::Both);
         stages.simulate += t.elapsed().as_secs_f64();
         for ((c, depth, contacts, pre, squeeze), sim) in shallow.into_iter().zip(sims) {
+            failures.sim_error += sim.error.is_some() as usize;
+            failures.paper += !sim.paper_success() as usize;
+            failures.six_direction += !sim.six_dir_success() as usize;
+            failures.six_direction_initial_penetration +=
+                sim.six_dir
+                    .as_ref()
+                    .is_some_and(|s| s.rejected_for_penetration) as usize;
+            failures.paper_only += (sim.paper_success() && !sim.six_dir_success()) as usize;
             let ok = (!f.require_paper_success || sim.paper_success())
                 && (!f.require_six_direction_success || sim.six_dir_success())
                 && sim.error.is_none();
@@ -471,6 +540,7 @@ pub fn synthesize_object<K: Kinematics>(
         seconds: start.elapsed().as_secs_f64(),
         no_grasp_reason,
         stage_seconds: stages,
+        failures,
     };
     Ok((records, summary, stages))
 }

@@ -72,6 +72,8 @@ pub struct FolderReport {
     pub total: CategoryReport,
     /// `(object, reason)` for objects without a kept grasp.
     pub without_grasp: Vec<(String, String)>,
+    /// Why candidates were dropped, summed over the objects' summaries.
+    pub failures: shard::FailureCounts,
 }
 
 fn mean(v: &[f64]) -> Option<f64> {
@@ -130,6 +132,7 @@ pub fn try_report(dir: &Path) -> Result<FolderReport, SynthError> {
     };
     let mut by_category: BTreeMap<String, Vec<(ObjectSummary, Vec<GraspRecord>)>> = BTreeMap::new();
     let mut without_grasp = Vec::new();
+    let mut failures = shard::FailureCounts::default();
     let mut entries: Vec<_> = std::fs::read_dir(dir)
         .map_err(err)?
         .collect::<Result<Vec<_>, _>>()
@@ -156,6 +159,7 @@ pub fn try_report(dir: &Path) -> Result<FolderReport, SynthError> {
         if let Some(reason) = &summary.no_grasp_reason {
             without_grasp.push((summary.object_id.clone(), reason.clone()));
         }
+        failures.add(&summary.failures);
         let cat = if summary.category.is_empty() {
             "(unloaded)".to_string()
         } else {
@@ -178,6 +182,7 @@ pub fn try_report(dir: &Path) -> Result<FolderReport, SynthError> {
         categories,
         total,
         without_grasp,
+        failures,
     })
 }
 

@@ -9,7 +9,7 @@ use crate::energy::SynthHand;
 use crate::error::SynthError;
 use crate::kinematics::Kinematics;
 use crate::pipeline::{PreparedObject, StageSeconds, SynthConfig, synthesize_object};
-use crate::shard::{self, ObjectSummary};
+use crate::shard::{self, FailureCounts, ObjectSummary};
 use indicatif::{ProgressBar, ProgressStyle};
 use odg_core::Mesh;
 use serde::{Deserialize, Serialize};
@@ -55,6 +55,8 @@ pub struct RunReport {
     pub kept: usize,
     pub seconds: f64,
     pub stage_seconds: StageSeconds,
+    /// Why candidates were dropped, summed over the objects of this invocation.
+    pub failures: FailureCounts,
 }
 
 impl RunReport {
@@ -185,6 +187,7 @@ pub fn run_objects<K: Kinematics>(
                 Ok(prepared) => {
                     let (records, summary, stages) =
                         synthesize_object(hand, &prepared, config, per_object, seed)?;
+                    report.failures.add(&summary.failures);
                     shard::write_object(out_dir, &records, &summary, || {})?;
                     report.stage_seconds.optimize += stages.optimize;
                     report.stage_seconds.postprocess += stages.postprocess;
@@ -243,6 +246,7 @@ fn empty_summary(
         seconds,
         no_grasp_reason: Some(reason),
         stage_seconds: StageSeconds::default(),
+        failures: Default::default(),
     }
 }
 

@@ -109,6 +109,47 @@ pub struct ObjectSummary {
     /// Where the time went.
     #[serde(default)]
     pub stage_seconds: crate::pipeline::StageSeconds,
+    /// Why candidates were dropped, counted per check (absent in older summaries: zeros).
+    #[serde(default)]
+    pub failures: FailureCounts,
+}
+
+/// How many candidates of one object failed each check. Energy checks count every candidate
+/// over a threshold (one can fail both); depth counts those that passed the energies; the
+/// protocol counts are over the candidates simulated (those that passed depth).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FailureCounts {
+    /// E_fc above `max_force_closure`.
+    pub force_closure: usize,
+    /// E_dis above `max_distance_m`.
+    pub distance: usize,
+    /// Passed the energies, penetrated deeper than `max_penetration_depth_m`.
+    pub depth: usize,
+    /// Simulated and dropped the object under the paper's protocol.
+    pub paper: usize,
+    /// Simulated and failed the six-direction protocol.
+    pub six_direction: usize,
+    /// Of those, failed six-direction because the pregrasp started deeper than its limit.
+    pub six_direction_initial_penetration: usize,
+    /// Simulated and passed the paper's protocol but not six-direction.
+    pub paper_only: usize,
+    /// The simulation reported an error (diverged, bad numbers).
+    pub sim_error: usize,
+}
+
+impl FailureCounts {
+    /// Adds `other` field by field.
+    pub fn add(&mut self, other: &FailureCounts) {
+        self.force_closure += other.force_closure;
+        self.distance += other.distance;
+        self.depth += other.depth;
+        self.paper += other.paper;
+        self.six_direction += other.six_direction;
+        self.six_direction_initial_penetration += other.six_direction_initial_penetration;
+        self.paper_only += other.paper_only;
+        self.sim_error += other.sim_error;
+    }
 }
 
 /// The file names of an object's shard and summary in `dir` (`/` in ids becomes `__`).
@@ -474,6 +515,7 @@ mod tests {
             seconds: 1.0,
             no_grasp_reason: None,
             stage_seconds: Default::default(),
+            failures: Default::default(),
         };
         let result = std::panic::catch_unwind(|| {
             write_object(dir.path(), &[record(0)], &summary, || {

@@ -186,10 +186,25 @@ pub fn run(args: Args) -> Result<()> {
         "time: optimise {:.1} s, pregrasp/squeeze/metrics {:.1} s, simulate {:.1} s",
         s.optimize, s.postprocess, s.simulate
     );
+    print_failures(&report.failures);
     for (id, reason) in &report.objects_without_grasp {
         println!("  {id}: {reason}");
     }
     Ok(())
+}
+
+fn print_failures(f: &odg_synth::shard::FailureCounts) {
+    println!(
+        "dropped: E_fc over threshold {}, E_dis over threshold {}, too deep {}; simulated: paper failed {}, six-direction failed {} ({} for initial penetration; {} passed paper only), errors {}",
+        f.force_closure,
+        f.distance,
+        f.depth,
+        f.paper,
+        f.six_direction,
+        f.six_direction_initial_penetration,
+        f.paper_only,
+        f.sim_error
+    );
 }
 
 fn report(args: &ReportArgs) -> Result<()> {
@@ -214,6 +229,7 @@ fn report(args: &ReportArgs) -> Result<()> {
             opt(c.diversity, 1.0)
         );
     }
+    print_failures(&r.failures);
     for (id, reason) in &r.without_grasp {
         println!("no grasp: {id}: {reason}");
     }
