@@ -22,11 +22,15 @@ use burn::tensor::TensorData;
 use odg_core::GraspAction;
 use odg_core::math::{Iso3, Real};
 use odg_core::mesh::Mesh;
-use odg_model::model::Observation;
-use odg_model::model::OdgModel;
+use std::time::Instant;
+
+use burn::tensor::activation::sigmoid;
+use odg_model::config::OdgModelConfig;
 use odg_model::model::encoder::text::InstructionEncoder;
+use odg_model::model::{EncodedObservation, Observation, OdgModel};
 use odg_model::training::Checkpoint;
 use odg_render::{ColouredMesh, Image, ObjectView, RenderConfig, object_view};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// The paper's fixed squeezing refinement, radians per joint towards closing.
@@ -282,6 +286,10 @@ pub struct Generator {
     device: Device,
     /// The checkpoint folder.
     pub dir: PathBuf,
+    /// Row chunks the Euler loop is split into, run on rayon's pool (default: rayon's thread
+    /// count, i.e. the cores). burn-flex runs matmuls this small on one thread, so without
+    /// the split a request uses one core. 1 = no split.
+    pub sampling_threads: usize,
 }
 
 impl std::fmt::Debug for Generator {
@@ -317,6 +325,7 @@ impl Generator {
             text,
             device,
             dir: dir.into(),
+            sampling_threads: rayon::current_num_threads(),
         })
     }
 
@@ -332,6 +341,10 @@ impl Generator {
 
     /// `n` grasps for `instruction` on `object` (seeded), with `views` from [`render_views`]
     /// or [`load_views`]; 32 (the config's) Euler steps.
+    ///
+    /// The observation is encoded once (MiniLM, views, PointNet++, DiT keys/values) and shared
+    /// by the `n` samples; the same seed gives the same grasps whatever
+    /// [`Generator::sampling_threads`] is.
     pub fn generate(
         &self,
         object: &ObjectInput,
@@ -340,6 +353,18 @@ impl Generator {
         n: usize,
         seed: u64,
     ) -> Result<Generated> {
+        Ok(self.generate_timed(object, views, instruction, n, seed)?.0)
+    }
+
+    /// [`Generator::generate`] and the wall time of each stage.
+    pub fn generate_timed(
+        &self,
+        object: &ObjectInput,
+        views: &[f32],
+        instruction: &str,
+        n: usize,
+        seed: u64,
+    ) -> Result<(Generated, StageTimes)> {
         odg_train::batch::check_instruction(instruction).map_err(InferError::BadInstruction)?;
         if n == 0 || n > 256 {
             return Err(InferError::BadCount(n));
@@ -360,27 +385,71 @@ impl Generator {
                 reason: format!("{} values, expected {v}×{c}×{h}×{w}", views.len()),
             });
         }
-        let obs = |b: usize| {
-            let points: Vec<f32> = (0..b)
-                .flat_map(|_| object.points.iter().flatten().copied())
-                .collect();
-            let vs: Vec<f32> = (0..b).flat_map(|_| views.iter().copied()).collect();
-            let texts: Vec<&str> = vec![instruction; b];
-            let (text_hidden, text_valid) = self.text.encode(&texts, &self.device);
-            Observation {
-                points: Tensor::from_data(TensorData::new(points, [b, np, 6]), &self.device),
-                views: Tensor::from_data(TensorData::new(vs, [b, v, c, h, w]), &self.device),
-                text_hidden,
-                text_valid,
-            }
+        let started = Instant::now();
+        let mut times = StageTimes::default();
+        // One observation (batch 1): MiniLM, the view encoder and fusion, PointNet++ and the
+        // DiT keys/values run once per request and are shared by the n samples.
+        let (text_hidden, text_valid) = self.text.encode(&[instruction], &self.device);
+        times.text_s = lap(&started, 0.0);
+        let obs = Observation {
+            points: Tensor::from_data(
+                TensorData::new(
+                    object
+                        .points
+                        .iter()
+                        .flatten()
+                        .copied()
+                        .collect::<Vec<f32>>(),
+                    [1, np, 6],
+                ),
+                &self.device,
+            ),
+            views: Tensor::from_data(
+                TensorData::new(views.to_vec(), [1, v, c, h, w]),
+                &self.device,
+            ),
+            text_hidden,
+            text_valid,
         };
-        let raw = odg_model::inference::sample_actions(
-            &self.model,
-            &obs(n),
-            &self.checkpoint.action_normalizer,
-            self.checkpoint.config.flow.num_euler_steps,
+        self.model.check_observation(&obs)?;
+        let conditioning = self.model.encoder.forward(
+            obs.text_hidden.clone(),
+            obs.text_valid.clone(),
+            obs.views.clone(),
+        );
+        sync(&conditioning.hidden_states[conditioning.hidden_states.len() - 1]);
+        times.encoder_s = lap(&started, times.text_s);
+        let points = self.model.pointnet.encode(obs.points.clone());
+        sync(&points.token);
+        times.pointnet_s = lap(&started, times.text_s + times.encoder_s);
+        let dit_context = self
+            .model
+            .dit
+            .context(&conditioning.hidden_states, conditioning.valid.clone());
+        for kv in dit_context.key_values.iter().flatten() {
+            sync(&kv.value);
+        }
+        let encoded = EncodedObservation {
+            conditioning,
+            points,
+            dit_context,
+        };
+        times.context_tokens = encoded.conditioning.hidden_states[0].dims()[1];
+        let before_sampling = started.elapsed().as_secs_f64();
+        times.dit_context_s = before_sampling - (times.text_s + times.encoder_s + times.pointnet_s);
+
+        let steps = self.checkpoint.config.flow.num_euler_steps;
+        let noise = odg_model::inference::initial_noise(
+            n,
+            self.checkpoint.action_normalizer.dim(),
             seed,
-        )?;
+            &self.device,
+        );
+        let normalized = self.integrate(&encoded, noise, steps)?;
+        let raw =
+            odg_model::inference::denormalize_rows(normalized, &self.checkpoint.action_normalizer);
+        let after_sampling = started.elapsed().as_secs_f64();
+        times.sampling_s = after_sampling - before_sampling;
         let actions = raw
             .iter()
             .enumerate()
@@ -390,17 +459,120 @@ impl Generator {
                     .map_err(|e| InferError::Hand(e.to_string()))
             })
             .collect::<Result<Vec<_>>>()?;
-        let aff = odg_model::training::predict_affordance(&self.model, &obs(1))?;
-        let affordance = aff
+        let affordance = sigmoid(self.model.affordance_logits(&encoded))
             .into_data()
             .convert::<f32>()
             .try_into_vec::<f32>()
             .expect("affordance to f32");
-        Ok(Generated {
-            actions,
-            affordance,
-        })
+        times.affordance_s = started.elapsed().as_secs_f64() - after_sampling;
+        times.total_s = started.elapsed().as_secs_f64();
+        Ok((
+            Generated {
+                actions,
+                affordance,
+            },
+            times,
+        ))
     }
+
+    /// The Euler loop over `noise` rows, split into [`Generator::sampling_threads`] contiguous
+    /// chunks run in parallel (rows are independent, so the split does not change them).
+    fn integrate(
+        &self,
+        encoded: &EncodedObservation,
+        noise: Tensor<2>,
+        steps: usize,
+    ) -> Result<Tensor<2>> {
+        let [n, _] = noise.dims();
+        let chunks = self.sampling_threads.clamp(1, n);
+        if chunks == 1 {
+            return Ok(odg_model::inference::integrate_shared(
+                &self.model,
+                encoded,
+                noise,
+                steps,
+            )?);
+        }
+        let bounds: Vec<(usize, usize)> = (0..chunks)
+            .map(|i| (i * n / chunks, (i + 1) * n / chunks))
+            .collect();
+        let parts = bounds
+            .par_iter()
+            .map(|&(lo, hi)| {
+                odg_model::inference::integrate_shared(
+                    &self.model,
+                    encoded,
+                    noise.clone().narrow(0, lo, hi - lo),
+                    steps,
+                )
+            })
+            .collect::<std::result::Result<Vec<_>, _>>()?;
+        Ok(Tensor::cat(parts, 0))
+    }
+}
+
+/// Seconds since `started` minus the stages already counted.
+fn lap(started: &Instant, counted_s: f64) -> f64 {
+    started.elapsed().as_secs_f64() - counted_s
+}
+
+/// Waits until a tensor is computed (flex is eager; this keeps stage timers honest on a lazy
+/// backend too).
+fn sync<const D: usize>(t: &Tensor<D>) {
+    let _ = t.clone().narrow(0, 0, 1).into_data();
+}
+
+/// Wall time of each stage of one [`Generator::generate_timed`] call, seconds.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct StageTimes {
+    /// Tokenizer + frozen MiniLM on the instruction (once).
+    pub text_s: f64,
+    /// Patch encoder + fusion transformer (once).
+    pub encoder_s: f64,
+    /// PointNet++ encoding to the global token (once).
+    pub pointnet_s: f64,
+    /// DiT cross-attention keys/values of the hidden states (once).
+    pub dit_context_s: f64,
+    /// The Euler loop: all steps for all samples, plus denormalisation.
+    pub sampling_s: f64,
+    /// Affordance map: fusion, feature propagation, point head, sigmoid (once).
+    pub affordance_s: f64,
+    /// The whole call.
+    pub total_s: f64,
+    /// Conditioning tokens `S` the DiT cross-attends to (instruction tokens + view patches).
+    pub context_tokens: usize,
+}
+
+/// Floating-point operations (2 per multiply–add) of the matrix products of the Euler loop
+/// for `n` samples of one observation with a conditioning of `context_tokens` tokens:
+/// `config.flow.num_euler_steps` steps, each with the per-sample products (action
+/// projection; per block the query/key/value/output projections, attention logits and
+/// weighted values, the MLP; the decoder) and the per-step products computed once for all
+/// samples (time MLP, point-token projection, adaLN modulations). Element-wise work
+/// (LayerNorm, softmax, GELU, residuals) is not counted.
+pub fn sampling_matmul_flops(config: &OdgModelConfig, n: usize, context_tokens: usize) -> u64 {
+    let h = config.dit.hidden_size as u64;
+    let l = config.dit.num_future_queries as u64 + 2;
+    let s = context_tokens as u64;
+    let a = config.action_dim as u64;
+    let r = config.dit.mlp_ratio as u64;
+    let mlp = 2 * 2 * l * h * (r * h);
+    let mut per_sample = 2 * a * h; // action_in
+    let mut per_step = 2 * config.dit.time_embedding_dim as u64 * h + 2 * h * h; // time MLP
+    per_step += 2 * config.pointnet.token_dim() as u64 * h; // point_in
+    for i in 0..config.dit.depth {
+        per_step += 2 * h * 4 * h; // modulation
+        per_sample += if i % 2 == 0 {
+            // cross: q and out projections (k/v are cached), logits and weighted values over S
+            2 * 2 * l * h * h + 2 * 2 * l * s * h + mlp
+        } else {
+            // causal self-attention: q, k, v, out projections, logits and values over L
+            4 * 2 * l * h * h + 2 * 2 * l * l * h + mlp
+        };
+    }
+    per_step += 2 * h * 2 * h; // final modulation
+    per_sample += 2 * h * h + 2 * h * a; // decoder
+    config.flow.num_euler_steps as u64 * (per_step + n as u64 * per_sample)
 }
 
 /// The paper's squeezing refinement: each of the 22 joints moves [`SQUEEZE_RAD`] towards the
@@ -512,6 +684,212 @@ pub fn action_values(action: &GraspAction) -> Vec<Real> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use odg_model::data::ActionNormalizer;
+
+    /// A tiny-config checkpoint (fresh seeded weights) in a temp folder, loaded.
+    fn tiny_generator(tag: &str) -> (Generator, PathBuf) {
+        assert!(
+            odg_core::paths::minilm_dir()
+                .join("model.safetensors")
+                .exists(),
+            "MiniLM is missing from {}: run bash scripts/setup",
+            odg_core::paths::minilm_dir().display()
+        );
+        let config = odg_model::config::OdgModelConfig::tiny_for_tests();
+        let device = Device::flex();
+        device.seed(21);
+        let model = OdgModel::try_new(&config, &device).expect("tiny model");
+        let dir = std::env::temp_dir().join(format!("odg-infer-{tag}-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("mkdir");
+        odg_train::params::save_safetensors(
+            &dir.join(odg_train::checkpoint::WEIGHTS_FILE),
+            &odg_train::params::snapshot(&model),
+            None,
+        )
+        .expect("weights");
+        // A non-identity normaliser, so denormalisation is part of the comparison.
+        let actions: Vec<Vec<f64>> = (0..4)
+            .map(|i| {
+                (0..config.action_dim)
+                    .map(|j| (i * j) as f64 * 0.01 + 0.1 * i as f64)
+                    .collect()
+            })
+            .collect();
+        let meta = Checkpoint {
+            config: config.clone(),
+            action_normalizer: ActionNormalizer::try_from_actions(&actions).expect("stats"),
+        };
+        std::fs::write(
+            dir.join(odg_train::checkpoint::META_FILE),
+            serde_json::to_string(&meta).expect("json"),
+        )
+        .expect("meta");
+        (Generator::load(&dir).expect("loads"), dir)
+    }
+
+    fn max_diff(a: &[f64], b: &[f64]) -> f64 {
+        assert_eq!(a.len(), b.len());
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn one_encoding_per_request_gives_the_grasps_of_the_replicated_observation() {
+        let (generator, dir) = tiny_generator("fast");
+        let object = ObjectInput::from_pool("mug/000", generator.num_points()).expect("mug");
+        let views = render_views(&object, generator.view_size_px()).expect("views");
+        let instruction = "pour water from the mug";
+        let n = 5;
+        let fast = generator
+            .generate(&object, &views, instruction, n, 9)
+            .expect("generates");
+        // The straightforward path: n copies of the observation, one sample per copy, each
+        // copy encoded on its own, then the affordance of a fresh encoding of one copy.
+        let np = generator.num_points();
+        let [v, c, h, w] = generator.model.encoder.expected_view_shape();
+        let obs = |b: usize| {
+            let points: Vec<f32> = (0..b)
+                .flat_map(|_| object.points.iter().flatten().copied())
+                .collect();
+            let vs: Vec<f32> = (0..b).flat_map(|_| views.iter().copied()).collect();
+            let (text_hidden, text_valid) = generator
+                .text
+                .encode(&vec![instruction; b], &generator.device);
+            Observation {
+                points: Tensor::from_data(TensorData::new(points, [b, np, 6]), &generator.device),
+                views: Tensor::from_data(TensorData::new(vs, [b, v, c, h, w]), &generator.device),
+                text_hidden,
+                text_valid,
+            }
+        };
+        let raw = odg_model::inference::sample_actions(
+            &generator.model,
+            &obs(n),
+            &generator.checkpoint.action_normalizer,
+            generator.checkpoint.config.flow.num_euler_steps,
+            9,
+        )
+        .expect("samples");
+        assert_eq!(fast.actions.len(), n);
+        for (i, (got, want)) in fast.actions.iter().zip(&raw).enumerate() {
+            let want = GraspAction::try_from_slice(want, "replicated")
+                .and_then(|g| g.try_canonical())
+                .expect("valid");
+            let d = max_diff(&got.to_vec(), &want.to_vec());
+            assert!(
+                d < 1e-4,
+                "grasp {i} differs from the replicated path by {d}"
+            );
+        }
+        // Distinct samples: the comparison is not between constants.
+        let gap = max_diff(&fast.actions[0].to_vec(), &fast.actions[1].to_vec());
+        assert!(gap > 1e-3, "grasps 0 and 1 coincide ({gap})");
+        let aff = odg_model::training::predict_affordance(&generator.model, &obs(1))
+            .expect("affordance")
+            .into_data()
+            .convert::<f64>()
+            .try_into_vec::<f64>()
+            .expect("f64");
+        let got: Vec<f64> = fast.affordance.iter().map(|&a| a as f64).collect();
+        assert!(max_diff(&got, &aff) < 1e-5, "affordance differs");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn splitting_the_euler_loop_over_threads_does_not_change_the_grasps() {
+        let (mut generator, dir) = tiny_generator("threads");
+        let object = ObjectInput::from_pool("mug/000", generator.num_points()).expect("mug");
+        let views = render_views(&object, generator.view_size_px()).expect("views");
+        let mut runs = Vec::new();
+        for threads in [1, 2, 3] {
+            generator.sampling_threads = threads;
+            let (g, t) = generator
+                .generate_timed(&object, &views, "lift the mug", 7, 4)
+                .expect("generates");
+            assert!(t.total_s >= t.sampling_s && t.sampling_s > 0.0, "{t:?}");
+            assert_eq!(t.context_tokens, 5 + 3 * 4, "{t:?}"); // [CLS] lift the mug [SEP] + 3 views × 2×2 patches
+            runs.push(g);
+        }
+        for r in &runs[1..] {
+            for (a, b) in runs[0].actions.iter().zip(&r.actions) {
+                let d = max_diff(&a.to_vec(), &b.to_vec());
+                assert!(d < 1e-6, "a thread split moved a grasp by {d}");
+            }
+        }
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn bad_requests_get_errors_naming_the_input() {
+        let (generator, dir) = tiny_generator("bad");
+        let object = ObjectInput::from_pool("mug/000", generator.num_points()).expect("mug");
+        let views = render_views(&object, generator.view_size_px()).expect("views");
+        let err = |r: Result<Generated>| r.expect_err("must be refused").to_string();
+        // Empty / blank and 10,000-character instructions.
+        let e = err(generator.generate(&object, &views, "", 10, 0));
+        assert!(e.contains("instruction is empty"), "{e}");
+        let e = err(generator.generate(&object, &views, "  \t ", 10, 0));
+        assert!(e.contains("instruction is empty"), "{e}");
+        let long = "pour ".repeat(2_000);
+        let e = err(generator.generate(&object, &views, &long, 10, 0));
+        assert!(
+            e.contains("10000 characters") && e.contains("at most"),
+            "{e}"
+        );
+        // A point cloud with NaN (given directly, not through a mesh).
+        let mut nan = object.clone();
+        nan.points[17][1] = f32::NAN;
+        let e = err(generator.generate(&nan, &views, "lift", 10, 0));
+        assert!(e.contains("point 17") && e.contains("non-finite"), "{e}");
+        // A point cloud of the wrong size, views of the wrong size, a bad count.
+        let mut short = object.clone();
+        short.points.truncate(10);
+        let e = err(generator.generate(&short, &views, "lift", 10, 0));
+        assert!(e.contains("points") && e.contains("[10, 6]"), "{e}");
+        let e = err(generator.generate(&object, &views[1..], "lift", 10, 0));
+        assert!(
+            e.contains("views") && e.contains("expected 3×3×16×16"),
+            "{e}"
+        );
+        let e = err(generator.generate(&object, &views, "lift", 0, 0));
+        assert!(e.contains("number of grasps 0"), "{e}");
+        // A mesh with no faces.
+        let mesh = dir.join("points_only.obj");
+        std::fs::write(&mesh, "v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\n").expect("write");
+        let e = ObjectInput::from_mesh_file(&mesh, 64)
+            .expect_err("no faces")
+            .to_string();
+        assert!(
+            e.contains("points_only.obj") && e.contains("no faces"),
+            "{e}"
+        );
+        // A checkpoint from another configuration: model.json says a wider DiT than the
+        // weights hold.
+        let other = dir.join("other");
+        std::fs::create_dir_all(&other).expect("mkdir");
+        std::fs::copy(
+            dir.join(odg_train::checkpoint::WEIGHTS_FILE),
+            other.join(odg_train::checkpoint::WEIGHTS_FILE),
+        )
+        .expect("copy");
+        let mut meta = generator.checkpoint.clone();
+        meta.config.dit.hidden_size *= 2;
+        std::fs::write(
+            other.join(odg_train::checkpoint::META_FILE),
+            serde_json::to_string(&meta).expect("json"),
+        )
+        .expect("meta");
+        let e = Generator::load(&other)
+            .expect_err("another configuration")
+            .to_string();
+        assert!(
+            e.contains("model.safetensors") && e.contains("another model configuration"),
+            "{e}"
+        );
+        std::fs::remove_dir_all(&dir).ok();
+    }
 
     #[test]
     fn squeeze_moves_each_joint_at_most_5_centiradians_towards_closing_within_limits() {

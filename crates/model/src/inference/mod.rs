@@ -2,4 +2,7 @@
 
 pub mod sampler;
 
-pub use sampler::{sample_actions, sample_normalized_actions};
+pub use sampler::{
+    denormalize_rows, initial_noise, integrate_shared, sample_actions, sample_normalized_actions,
+    sample_shared,
+};

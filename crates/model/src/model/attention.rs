@@ -78,13 +78,28 @@ impl MultiHeadAttention {
     ///
     /// `bias`, broadcastable to `[B, heads, L, S]`, is added to the logits: 0 where attention
     /// is allowed, a large negative number where it is not (see [`causal_bias`], [`padding_bias`]).
+    ///
+    /// Shared context: when `kv` has batch 1 and `x` has batch `B > 1` (one observation, `B`
+    /// samples), the `B · L` queries are folded into one sequence that attends to the single
+    /// copy of the keys/values, so nothing is replicated; each query row attends on its own,
+    /// so this equals attending to `B` copies. `bias` must then have batch 1 as well.
     pub fn forward_key_value(
         &self,
         x: Tensor<3>,
         kv: &KeyValue,
         bias: Option<Tensor<4>>,
     ) -> Tensor<3> {
-        let [b, l, _] = x.dims();
+        let [b, l, d_in] = x.dims();
+        let kv_batch = kv.key.dims()[0];
+        if kv_batch == 1 && b > 1 {
+            let folded = self.forward_key_value(x.reshape([1, b * l, d_in]), kv, bias);
+            let d = folded.dims()[2];
+            return folded.reshape([b, l, d]);
+        }
+        assert!(
+            kv_batch == b,
+            "attention: keys/values of batch {kv_batch} for queries of batch {b} (expected equal, or 1 to share)"
+        );
         let q = self.split_heads(self.query.forward(x));
         let d_head = q.dims()[3];
         let logits = q

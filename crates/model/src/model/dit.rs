@@ -88,9 +88,12 @@ impl DitBlock {
         context_bias: Option<Tensor<4>>,
         causal: Tensor<4>,
     ) -> Tensor<3> {
-        let [b, _, d] = x.dims();
-        let m = self.modulation.forward(silu(c)).reshape([b, 4, d]);
-        let chunk = |i: usize| m.clone().narrow(1, i, 1).reshape([b, d]);
+        // `c` has batch `B` or 1 (one time shared by every sample); the shifts and scales
+        // broadcast over `x`'s batch in `modulate`.
+        let [_, _, d] = x.dims();
+        let [bc, _] = c.dims();
+        let m = self.modulation.forward(silu(c)).reshape([bc, 4, d]);
+        let chunk = |i: usize| m.clone().narrow(1, i, 1).reshape([bc, d]);
         let h = modulate(
             layer_norm_no_affine(x.clone(), ADA_LN_EPS),
             chunk(0),
@@ -212,7 +215,11 @@ impl Dit {
     }
 
     /// Velocity `v̂` `[B, A]` for noisy actions `a_t` `[B, A]` at times `t` `[B]` (in [0, 1]),
-    /// point tokens `z_P` `[B, D_P]` and a prepared [`DitContext`].
+    /// point tokens `z_P` `[B, D_P]` and a prepared [`DitContext`] of batch `B`.
+    ///
+    /// Sampling many grasps for one observation: `t` `[1]`, `z_P` `[1, D_P]` and a context of
+    /// batch 1 are shared by all `B` samples (broadcast, never copied; see
+    /// [`MultiHeadAttention::forward_key_value`]); the result equals the replicated inputs'.
     pub fn forward(
         &self,
         action_t: Tensor<2>,
@@ -223,7 +230,9 @@ impl Dit {
         let [b, _] = action_t.dims();
         let [q, h] = self.future_queries.dims();
         let device = action_t.device();
-        let z_p = self.point_in.forward(point_token).reshape([b, 1, h]);
+        let [bp, _] = point_token.dims();
+        let z_p = self.point_in.forward(point_token).reshape([bp, 1, h]);
+        let z_p = if bp == b { z_p } else { z_p.expand([b, 1, h]) };
         let z_f = self
             .future_queries
             .val()
@@ -243,9 +252,10 @@ impl Dit {
                 causal.clone(),
             );
         }
-        let m = self.final_modulation.forward(silu(c)).reshape([b, 2, h]);
-        let shift = m.clone().narrow(1, 0, 1).reshape([b, h]);
-        let scale = m.narrow(1, 1, 1).reshape([b, h]);
+        let [bt, _] = c.dims();
+        let m = self.final_modulation.forward(silu(c)).reshape([bt, 2, h]);
+        let shift = m.clone().narrow(1, 0, 1).reshape([bt, h]);
+        let scale = m.narrow(1, 1, 1).reshape([bt, h]);
         let last = x.narrow(1, seq - 1, 1);
         let last = modulate(layer_norm_no_affine(last, ADA_LN_EPS), shift, scale).reshape([b, h]);
         self.decoder_out

@@ -65,6 +65,13 @@ pub struct EncodedObservation {
     pub dit_context: DitContext,
 }
 
+impl EncodedObservation {
+    /// Observations encoded (the batch of the point token).
+    pub fn batch_size(&self) -> usize {
+        self.points.token.dims()[0]
+    }
+}
+
 impl OdgModel {
     /// Builds the model after [`OdgModelConfig::validate`].
     ///
@@ -158,6 +165,9 @@ impl OdgModel {
     }
 
     /// Velocity `v̂` `[B, A]` at noisy normalised actions `a_t` `[B, A]` and times `t` `[B]`.
+    ///
+    /// `encoded` of batch 1 with `t` `[1]` shares one observation and one time across the `B`
+    /// rows of `a_t` (see [`dit::Dit::forward`]).
     pub fn velocity(
         &self,
         encoded: &EncodedObservation,
