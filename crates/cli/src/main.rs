@@ -28,18 +28,42 @@ enum Command {
     Sim(cmd::sim::Args),
     /// OpenDex-Scale grasp synthesis over the object pool.
     Synth(cmd::synth::Args),
-    /// OpenDex-Align: curated demonstrations and DeepSDF category-level transfer into Align shards.
+    // As for `annotate`: keep the long help of `transfer --help`.
+    #[command(
+        about = "OpenDex-Align: curated demonstrations and DeepSDF category-level transfer into Align shards."
+    )]
     Transfer(cmd::transfer::Args),
     /// DexGraspBench interoperability: its grasp records and its verdicts.
     Peer(cmd::peer::Args),
-    /// Annotate Scale grasps {functional, descriptions[5], instructions[5]}: a VLM, or the offline stand-in for one.
+    // `about` as an attribute, not a doc comment: a doc comment would also reset the long help
+    // the command's Args define (`annotate --help`).
+    #[command(
+        about = "Annotate Scale grasps {functional, descriptions[5], instructions[5]}: a VLM, or the offline stand-in for one."
+    )]
     Annotate(cmd::annotate::Args),
     /// Build the OpenDex-Scale dataset (Parquet, views, manifest) and print its Table 1 statistics.
     Dataset(cmd::dataset::Args),
     /// Render the dataset's object and grasp views to PNG (software rasteriser).
     Render(cmd::render::Args),
+    // `about` as an attribute: a doc comment would reset the long help of `baseline --help`.
+    #[command(
+        about = "The paper's learned baseline DexGraspNet 2.0* (--method dgn2): train on a dataset, sample grasps."
+    )]
+    Baseline(cmd::baseline::Args),
     /// Grasps for an object and an instruction from a trained checkpoint (JSON + PNGs).
     Grasp(cmd::grasp::Args),
+    /// HTTP inference service (JSON API) and web viewer; `serve bench` measures it.
+    Serve(cmd::serve::Args),
+    // `about` as an attribute: a doc comment would reset the long help of `train --help`.
+    #[command(
+        about = "C2A training from dataset folders (coverage on Scale, alignment on Align), resumable."
+    )]
+    Train(cmd::train::Args),
+    // `about` as an attribute: a doc comment would reset the long help of `pipeline --help`.
+    #[command(
+        about = "The main command: every stage at small size on the built-in pool -> OUT/report.md (resumable)."
+    )]
+    Pipeline(cmd::pipeline::Args),
 }
 
 /// Exit codes: 0 success, 1 an error while running, 2 bad usage (clap's own).
@@ -55,9 +79,13 @@ fn main() -> ExitCode {
         Command::Transfer(a) => cmd::transfer::run(a),
         Command::Peer(a) => cmd::peer::run(a),
         Command::Grasp(a) => cmd::grasp::run(a),
+        Command::Serve(a) => cmd::serve::run(a),
+        Command::Train(a) => cmd::train::run(a),
+        Command::Pipeline(a) => cmd::pipeline::run(a),
         Command::Annotate(a) => cmd::annotate::run(a),
         Command::Dataset(a) => cmd::dataset::run(a),
         Command::Render(a) => cmd::render::run(a),
+        Command::Baseline(a) => cmd::baseline::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

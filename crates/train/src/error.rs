@@ -54,6 +54,28 @@ pub enum TrainError {
         /// What was wrong.
         reason: String,
     },
+    /// A dataset folder could not be opened: no or a foreign `manifest.json`, a shard that the
+    /// manifest does not list or that has another schema. Rebuild it with `opendexgrasp
+    /// dataset build`, or remove the foreign file the message names.
+    #[error("dataset {path}: {reason}")]
+    Dataset {
+        /// The folder or file.
+        path: PathBuf,
+        /// What was wrong.
+        reason: String,
+    },
+    /// A dataset row or object lacks a field the loader needs, or it has the wrong length or
+    /// size (a view of another size, an affordance map for other points). The message names
+    /// the file, the row and the field.
+    #[error("dataset {path}: field {field}: {reason}")]
+    DatasetField {
+        /// The file (shard, objects table or view).
+        path: PathBuf,
+        /// The field.
+        field: String,
+        /// What was wrong.
+        reason: String,
+    },
     /// `--resume` found a checkpoint whose training config differs from the requested one.
     #[error("cannot resume from {path}: {reason}")]
     ResumeMismatch {

@@ -9,6 +9,7 @@
 //! - [`schedule::WarmupCosine`]: linear warmup, then cosine decay to a minimum.
 //! - [`trainer::train`]: the two C2A stages with the same objectives, coverage (OpenDex-Scale)
 //!   then alignment (OpenDex-Align), with a progress bar, metrics JSONL and checkpoints.
+//! - [`data::load_examples`]: an OpenDex dataset folder (Scale or Align) → examples.
 //! - [`checkpoint`]: `model.safetensors` + `model.json` (architecture and action statistics) +
 //!   `optimizer.safetensors` + `train_state.json`; [`trainer::train`] with `resume` continues
 //!   as if uninterrupted (all randomness is derived from `(seed, step)`).
@@ -16,6 +17,7 @@
 pub mod batch;
 pub mod checkpoint;
 pub mod config;
+pub mod data;
 pub mod error;
 pub mod optimizer;
 pub mod params;
@@ -23,3 +25,7 @@ pub mod schedule;
 pub mod trainer;
 
 pub use error::{Result, TrainError};
+
+/// The model crate, re-exported so that callers (the CLI) name configurations without a
+/// direct dependency.
+pub use odg_model;
