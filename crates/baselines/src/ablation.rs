@@ -30,7 +30,10 @@ pub enum AblationError {
     Unknown(String),
     /// The ablation needs something the model does not have. Fix: see the reason.
     #[error("ablation {name}: {reason}")]
-    Unsupported { name: &'static str, reason: &'static str },
+    Unsupported {
+        name: &'static str,
+        reason: &'static str,
+    },
 }
 
 /// One of the paper's ablations.
@@ -89,7 +92,11 @@ impl Ablation {
     }
 
     /// The ablated setup (see the module table).
-    pub fn apply(self, train: &TrainConfig, model: &OdgModelConfig) -> Result<AblatedSetup, AblationError> {
+    pub fn apply(
+        self,
+        train: &TrainConfig,
+        model: &OdgModelConfig,
+    ) -> Result<AblatedSetup, AblationError> {
         let mut s = AblatedSetup {
             train: train.clone(),
             model: model.clone(),
@@ -134,16 +141,28 @@ mod tests {
     fn each_ablation_changes_exactly_its_setting() {
         let train = TrainConfig::small();
         let model = OdgModelConfig::default();
-        let a = Ablation::try_parse("no-affordance").expect("name").apply(&train, &model).expect("applies");
+        let a = Ablation::try_parse("no-affordance")
+            .expect("name")
+            .apply(&train, &model)
+            .expect("applies");
         assert_eq!(a.model.loss.affordance_weight, 0.0);
         assert_eq!(a.train.learning_rates.affordance_decoder, 0.0);
         assert_eq!(a.train.alignment, train.alignment);
-        let b = Ablation::try_parse("no-align").expect("name").apply(&train, &model).expect("applies");
+        let b = Ablation::try_parse("no-align")
+            .expect("name")
+            .apply(&train, &model)
+            .expect("applies");
         assert_eq!(b.train.alignment.steps, 0);
         assert_eq!(b.train.coverage, train.coverage);
         assert_eq!(b.model, model);
-        let c = Ablation::try_parse("reduced-scale").expect("name").apply(&train, &model).expect("applies");
-        assert_eq!((c.train.clone(), c.model.clone()), (train.clone(), model.clone()));
+        let c = Ablation::try_parse("reduced-scale")
+            .expect("name")
+            .apply(&train, &model)
+            .expect("applies");
+        assert_eq!(
+            (c.train.clone(), c.model.clone()),
+            (train.clone(), model.clone())
+        );
         assert!((c.scale_fraction - REDUCED_SCALE_FRACTION).abs() < 1e-12);
         let e = Ablation::try_parse("no-pretrained-text")
             .expect("name")
@@ -151,7 +170,10 @@ mod tests {
             .expect_err("unsupported");
         assert!(e.to_string().contains("not implemented"), "{e}");
         let e = Ablation::try_parse("no-vlm").expect_err("unknown");
-        assert!(e.to_string().contains("\"no-vlm\"") && e.to_string().contains("no-align"), "{e}");
+        assert!(
+            e.to_string().contains("\"no-vlm\"") && e.to_string().contains("no-align"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -168,9 +168,92 @@ fn instructions_file_is_evaluated_on_that_categorys_test_instances() {
     );
     assert_eq!(
         tex.matches("res & ").count(),
-        4,
-        "two rows in each of the two blocks: {tex}"
+        8,
+        "two rows in each of the two main blocks, the ablation and the pose-generation table: {tex}"
     );
+    let md = std::fs::read_to_string(rep.join("results.md")).expect("results.md");
+    assert!(
+        md.contains("## Ablation") && md.contains("## Pose generation") && md.contains("Time s"),
+        "{md}"
+    );
+}
+
+#[test]
+fn affopt_baseline_is_evaluated_over_the_checkpoints_affordance() {
+    let out = tempfile::tempdir().expect("tempdir");
+    let o = out.path().to_str().expect("utf8");
+    let r = eval(&[
+        "--method",
+        "affopt",
+        "--affopt-steps",
+        "20",
+        "--split",
+        "func-seen",
+        "--trials",
+        "2",
+        "--max-samples",
+        "1",
+        "--out",
+        o,
+    ]);
+    assert!(
+        r.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    let recs = records(out.path());
+    assert_eq!(recs.len(), 1);
+    assert!(recs[0]["error"].is_null(), "{}", recs[0]);
+    let grasps = recs[0]["grasps"].as_array().expect("grasps");
+    assert_eq!(grasps.len(), 2);
+    for g in grasps {
+        assert!(g["error"].is_null(), "{g}");
+        assert!(g["geometry"]["penetration_depth_cm"].as_f64().expect("pd") >= 0.0);
+    }
+    assert_ne!(
+        grasps[0]["action"], grasps[1]["action"],
+        "seeded trials differ"
+    );
+    let run = std::fs::read_to_string(out.path().join("run.json")).expect("run.json");
+    assert!(run.contains("affopt(steps=20)"), "{run}");
+    let md = std::fs::read_to_string(out.path().join("results.md")).expect("results.md");
+    assert!(md.contains("## Pose generation"), "{md}");
+}
+
+#[test]
+fn bad_method_settings_are_named() {
+    let out = tempfile::tempdir().expect("tempdir");
+    let o = out.path().to_str().expect("utf8");
+    let r = eval(&["--method", "magic", "--out", o]);
+    assert!(!r.status.success());
+    assert!(
+        String::from_utf8_lossy(&r.stderr)
+            .contains("--method \"magic\": expected ours, affopt or dgn2"),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    let r = eval(&["--affopt-steps", "5", "--out", o]);
+    assert!(!r.status.success());
+    assert!(
+        String::from_utf8_lossy(&r.stderr).contains("--affopt-steps applies to --method affopt")
+    );
+    let r = eval(&["--method", "affopt", "--affopt-steps", "0", "--out", o]);
+    assert!(!r.status.success());
+    assert!(String::from_utf8_lossy(&r.stderr).contains("max_steps"));
+    let r = bin()
+        .args([
+            "eval",
+            "--method",
+            "dgn2",
+            "--model",
+            "/nonexistent/dgn2",
+            "--out",
+            o,
+        ])
+        .output()
+        .expect("runs");
+    assert!(!r.status.success());
+    assert!(String::from_utf8_lossy(&r.stderr).contains("/nonexistent/dgn2"));
 }
 
 #[test]

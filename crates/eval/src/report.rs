@@ -309,7 +309,11 @@ pub fn latex_summary(rows: &[MethodRow], time: bool) -> String {
             .into_iter()
             .map(|x| if x == "–" { "--".into() } else { x })
             .collect();
-        s.push_str(&format!("{} & {} \\\\\n", tex_escape(&r.name), c.join(" & ")));
+        s.push_str(&format!(
+            "{} & {} \\\\\n",
+            tex_escape(&r.name),
+            c.join(" & ")
+        ));
     }
     s.push_str("\\bottomrule\n\\end{tabular}\n");
     s
@@ -441,13 +445,17 @@ mod tests {
         let summary = markdown_summary(std::slice::from_ref(&row), true);
         // SIV, PD, SD, SR, Div, Align (functional), time.
         assert!(
-            summary.contains("| odg_model | 2 | 3.00 | 0.50 | 1.00 | 25.0 | 0.200 | 25.0 | 0.100 |"),
+            summary
+                .contains("| odg_model | 2 | 3.00 | 0.50 | 1.00 | 25.0 | 0.200 | 25.0 | 0.100 |"),
             "{summary}"
         );
         let ablation = markdown_summary(std::slice::from_ref(&row), false);
         assert!(!ablation.contains("Time"), "{ablation}");
         let all = latex_all(std::slice::from_ref(&row));
-        assert!(all.contains("Time (s)") && all.contains("odg\\_model & 3.00 & 0.50 & 1.00 & 25.0"), "{all}");
+        assert!(
+            all.contains("Time (s)") && all.contains("odg\\_model & 3.00 & 0.50 & 1.00 & 25.0"),
+            "{all}"
+        );
         let tex = latex(&[row]);
         assert!(tex.contains("odg\\_model & 3.00 & 0.50 & 25.0"), "{tex}");
         assert!(tex.contains("Functional seen") && tex.contains("Non-functional unseen"));

@@ -28,7 +28,12 @@ impl Adam {
     }
 
     /// One step `x ← x − lr_k m̂_k / (√v̂_k + ε)` for gradient `g`.
-    pub fn step(&mut self, x: &mut [f64; CONFIG_DIM], g: &[f64; CONFIG_DIM], lr: &[f64; CONFIG_DIM]) {
+    pub fn step(
+        &mut self,
+        x: &mut [f64; CONFIG_DIM],
+        g: &[f64; CONFIG_DIM],
+        lr: &[f64; CONFIG_DIM],
+    ) {
         self.steps += 1;
         let c1 = 1.0 - self.beta1.powi(self.steps);
         let c2 = 1.0 - self.beta2.powi(self.steps);
@@ -57,7 +62,11 @@ mod tests {
             adam.step(&mut x, &g, &lr);
         }
         for (k, v) in x.iter().enumerate() {
-            assert!(v.abs() < 0.05, "coordinate {k} (scale {}) ended at {v}", scale[k]);
+            assert!(
+                v.abs() < 0.05,
+                "coordinate {k} (scale {}) ended at {v}",
+                scale[k]
+            );
         }
     }
 }

@@ -29,7 +29,11 @@ pub(crate) fn add(
         e += dist;
         if dist > 1e-12 {
             let a = &anchors[f];
-            lg.add(a.link, &a.point_in_link, &((a.point - m) / dist * (weight / k)));
+            lg.add(
+                a.link,
+                &a.point_in_link,
+                &((a.point - m) / dist * (weight / k)),
+            );
         }
     }
     e / k

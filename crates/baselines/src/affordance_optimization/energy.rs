@@ -7,8 +7,8 @@
 
 use odg_core::math::{Point3, Vec3};
 use odg_core::{ACTION_DIM, GraspAction};
-use odg_synth::kinematics::{HandGeometry, Kinematics, LinkGradient};
 use odg_synth::SynthHand;
+use odg_synth::kinematics::{HandGeometry, Kinematics, LinkGradient};
 use serde::{Deserialize, Serialize};
 
 use super::object::AffordanceObject;
@@ -92,7 +92,9 @@ pub fn fingertip_anchors(geom: &HandGeometry) -> Vec<Anchor> {
             let n = g.len() as f64;
             Anchor {
                 link: c[g[0]].link,
-                point_in_link: Point3::from(g.iter().map(|&i| c[i].point_in_link.coords).sum::<Vec3>() / n),
+                point_in_link: Point3::from(
+                    g.iter().map(|&i| c[i].point_in_link.coords).sum::<Vec3>() / n,
+                ),
                 normal_in_link: g
                     .iter()
                     .map(|&i| c[i].normal_in_link)
@@ -154,7 +156,12 @@ pub fn evaluate_action<K: Kinematics>(
             weights.joint_limits,
             &mut grad,
         ),
-        self_penetration_m: self_penetration::add(geom, &centers, weights.self_penetration, &mut lg),
+        self_penetration_m: self_penetration::add(
+            geom,
+            &centers,
+            weights.self_penetration,
+            &mut lg,
+        ),
         total: 0.0,
     };
     lg.add_to_action_gradient(kin, &pose, &mut grad);
@@ -176,6 +183,13 @@ pub fn evaluate<K: Kinematics>(
     param: &Parametrization,
     x: &[f64; CONFIG_DIM],
 ) -> Result<(AffOptTerms, [f64; CONFIG_DIM])> {
-    let (t, g) = evaluate_action(hand, anchors, object, weights, alignment_gamma, &param.to_action(x))?;
+    let (t, g) = evaluate_action(
+        hand,
+        anchors,
+        object,
+        weights,
+        alignment_gamma,
+        &param.to_action(x),
+    )?;
     Ok((t, param.chain(x, &g)))
 }

@@ -6,8 +6,8 @@
 //! `−d` (facing the centre), its finger direction a seeded random roll about `d`. Joints start
 //! at 0 clamped into the limits plus seeded noise.
 
-use odg_core::math::{Point3, Vec3};
 use odg_core::NUM_FINGER_JOINTS;
+use odg_core::math::{Point3, Vec3};
 use odg_synth::init::root_rotation_for_palm;
 use odg_synth::kinematics::HandGeometry;
 use rand::Rng;
@@ -18,7 +18,11 @@ use super::object::AffordanceObject;
 use super::parametrization::{CONFIG_DIM, Parametrization};
 
 fn any_orthogonal(v: &Vec3) -> Vec3 {
-    let a = if v.x.abs() < 0.9 { Vec3::x() } else { Vec3::y() };
+    let a = if v.x.abs() < 0.9 {
+        Vec3::x()
+    } else {
+        Vec3::y()
+    };
     v.cross(&a).normalize()
 }
 
@@ -65,7 +69,8 @@ pub fn initial_configuration(
     for j in 0..NUM_FINGER_JOINTS {
         let [lo, hi] = geom.joint_limits_rad[j];
         let z: f64 = StandardNormal.sample(rng);
-        x[6 + j] = (0.0f64.clamp(lo, hi) + z * config.init_joint_noise_fraction * (hi - lo)).clamp(lo, hi);
+        x[6 + j] =
+            (0.0f64.clamp(lo, hi) + z * config.init_joint_noise_fraction * (hi - lo)).clamp(lo, hi);
     }
     (
         Parametrization {

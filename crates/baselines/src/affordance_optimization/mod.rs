@@ -118,13 +118,21 @@ impl AffOptConfig {
             );
         }
         if !self.adam_betas.iter().all(|b| (0.0..1.0).contains(b)) {
-            return bad("adam_betas", format!("{:?}", self.adam_betas), "two numbers in [0, 1)");
+            return bad(
+                "adam_betas",
+                format!("{:?}", self.adam_betas),
+                "two numbers in [0, 1)",
+            );
         }
         if self.plateau_patience == 0 {
             return bad("plateau_patience", "0".into(), "at least 1 step");
         }
         if !(self.plateau_factor > 0.0 && self.plateau_factor < 1.0) {
-            return bad("plateau_factor", self.plateau_factor.to_string(), "a number in (0, 1)");
+            return bad(
+                "plateau_factor",
+                self.plateau_factor.to_string(),
+                "a number in (0, 1)",
+            );
         }
         if !nonneg(self.plateau_min_improvement) {
             return bad(
@@ -141,16 +149,28 @@ impl AffOptConfig {
             );
         }
         if !pos(self.cluster_radius_m) {
-            return bad("cluster_radius_m", self.cluster_radius_m.to_string(), "a positive length");
+            return bad(
+                "cluster_radius_m",
+                self.cluster_radius_m.to_string(),
+                "a positive length",
+            );
         }
         if self.max_clusters == 0 {
             return bad("max_clusters", "0".into(), "at least 1");
         }
         if !nonneg(self.alignment_gamma) {
-            return bad("alignment_gamma", self.alignment_gamma.to_string(), "a non-negative number");
+            return bad(
+                "alignment_gamma",
+                self.alignment_gamma.to_string(),
+                "a non-negative number",
+            );
         }
         if !nonneg(self.init_standoff_m) {
-            return bad("init_standoff_m", self.init_standoff_m.to_string(), "a non-negative length");
+            return bad(
+                "init_standoff_m",
+                self.init_standoff_m.to_string(),
+                "a non-negative length",
+            );
         }
         if self.init_top_k == 0 {
             return bad("init_top_k", "0".into(), "at least 1");

@@ -62,7 +62,10 @@ impl<'a> AffordanceObject<'a> {
         if points.is_empty() {
             return Err(bad_obj("no surface points".into()));
         }
-        if let Some(i) = points.iter().position(|p| !p.coords.iter().all(|c| c.is_finite())) {
+        if let Some(i) = points
+            .iter()
+            .position(|p| !p.coords.iter().all(|c| c.is_finite()))
+        {
             return Err(bad_obj(format!("point {i} is not finite: {:?}", points[i])));
         }
         if affordance.len() != points.len() {
@@ -88,10 +91,10 @@ impl<'a> AffordanceObject<'a> {
         let high: Vec<usize> = (0..points.len())
             .filter(|&i| affordance[i] >= threshold)
             .collect();
-        let clusters = cluster_medoids(&points, &high, config.cluster_radius_m, config.max_clusters);
-        let centre = Point3::from(
-            points.iter().map(|p| p.coords).sum::<Vec3>() / points.len() as f64,
-        );
+        let clusters =
+            cluster_medoids(&points, &high, config.cluster_radius_m, config.max_clusters);
+        let centre =
+            Point3::from(points.iter().map(|p| p.coords).sum::<Vec3>() / points.len() as f64);
         Ok(AffordanceObject {
             id: id.into(),
             bounds: surface.bounds(),
@@ -133,7 +136,10 @@ fn cluster_medoids(points: &[Point3], members: &[usize], radius_m: f64, max: usi
         let (k, d) = nearest
             .iter()
             .enumerate()
-            .fold((0, f64::NEG_INFINITY), |b, (k, &d)| if d > b.1 { (k, d) } else { b });
+            .fold(
+                (0, f64::NEG_INFINITY),
+                |b, (k, &d)| if d > b.1 { (k, d) } else { b },
+            );
         if d <= radius_m {
             break;
         }

@@ -13,12 +13,12 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
+use super::AffOptConfig;
 use super::adam::Adam;
 use super::energy::{AffOptTerms, Anchor, evaluate};
 use super::init::initial_configuration;
 use super::object::AffordanceObject;
 use super::parametrization::CONFIG_DIM;
-use super::AffOptConfig;
 use crate::error::Result;
 
 /// One optimised grasp.

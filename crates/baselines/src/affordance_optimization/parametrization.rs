@@ -66,7 +66,11 @@ impl Parametrization {
     }
 
     /// `∂E/∂x` from `∂E/∂a` at configuration `x`.
-    pub fn chain(&self, x: &[f64; CONFIG_DIM], grad_action: &[f64; ACTION_DIM]) -> [f64; CONFIG_DIM] {
+    pub fn chain(
+        &self,
+        x: &[f64; CONFIG_DIM],
+        grad_action: &[f64; ACTION_DIM],
+    ) -> [f64; CONFIG_DIM] {
         let mut g = [0.0; CONFIG_DIM];
         g[..3].copy_from_slice(&grad_action[..3]);
         g[6..].copy_from_slice(&grad_action[9..]);
@@ -93,7 +97,11 @@ mod tests {
 
     #[test]
     fn exp_of_small_and_large_angles_is_a_rotation_and_left_jacobian_matches_differences() {
-        for w in [Vec3::new(1e-9, 0.0, 0.0), Vec3::new(0.3, -1.2, 0.7), Vec3::new(2.9, 0.1, 0.0)] {
+        for w in [
+            Vec3::new(1e-9, 0.0, 0.0),
+            Vec3::new(0.3, -1.2, 0.7),
+            Vec3::new(2.9, 0.1, 0.0),
+        ] {
             let r = exp_so3(&w);
             assert!((r.transpose() * r - Mat3::identity()).norm() < 1e-12);
             assert!((r.determinant() - 1.0).abs() < 1e-12);
@@ -120,7 +128,12 @@ mod tests {
         // f(a) = Σ c_i a_i with fixed coefficients: ∂f/∂a = c.
         let c: [f64; ACTION_DIM] = std::array::from_fn(|i| ((i as f64) * 0.37).cos());
         let f = |x: &[f64; CONFIG_DIM]| -> f64 {
-            p.to_action(x).to_vec().iter().zip(&c).map(|(a, b)| a * b).sum()
+            p.to_action(x)
+                .to_vec()
+                .iter()
+                .zip(&c)
+                .map(|(a, b)| a * b)
+                .sum()
         };
         let g = p.chain(&x, &c);
         for k in 0..CONFIG_DIM {
@@ -128,7 +141,11 @@ mod tests {
             xp[k] += 1e-6;
             xm[k] -= 1e-6;
             let fd = (f(&xp) - f(&xm)) / 2e-6;
-            assert!((fd - g[k]).abs() < 1e-7, "coordinate {k}: fd {fd} analytic {}", g[k]);
+            assert!(
+                (fd - g[k]).abs() < 1e-7,
+                "coordinate {k}: fd {fd} analytic {}",
+                g[k]
+            );
         }
     }
 }

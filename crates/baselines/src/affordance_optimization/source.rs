@@ -9,10 +9,10 @@ use odg_geom::Solid;
 use odg_hand::HandModel;
 use odg_synth::SynthHand;
 
+use super::AffOptConfig;
 use super::energy::{Anchor, fingertip_anchors};
 use super::object::AffordanceObject;
 use super::optimize::optimize_grasps;
-use super::AffOptConfig;
 use crate::error::{BaselineError, Result};
 
 struct CachedObject {
@@ -45,10 +45,17 @@ impl std::fmt::Debug for AffOptSource {
 impl AffOptSource {
     /// Wraps a loaded checkpoint with the default Shadow Hand. With `squeeze`, each grasp's
     /// simulation squeeze target is the paper's squeezing refinement (as for the model).
-    pub fn try_new(generator: odg_infer::Generator, config: AffOptConfig, squeeze: bool) -> Result<Self> {
+    pub fn try_new(
+        generator: odg_infer::Generator,
+        config: AffOptConfig,
+        squeeze: bool,
+    ) -> Result<Self> {
         config.try_validate()?;
-        let model = HandModel::try_shadow_default()
-            .map_err(|e| BaselineError::Model(format!("loading the Shadow Hand (run bash scripts/setup): {e}")))?;
+        let model = HandModel::try_shadow_default().map_err(|e| {
+            BaselineError::Model(format!(
+                "loading the Shadow Hand (run bash scripts/setup): {e}"
+            ))
+        })?;
         let limits_rad = model.joint_limits_rad().to_vec();
         let hand = odg_synth::adapters::hand::synth_hand(model)
             .map_err(|e| BaselineError::Model(format!("the hand's point sets: {e}")))?;
@@ -65,15 +72,23 @@ impl AffOptSource {
     }
 
     /// Predicted affordance, then `n` optimised grasps for one sample.
-    pub fn grasps(&mut self, object_id: &str, instruction: &str, n: usize, seed: u64) -> Result<Vec<ParsedGrasp>> {
+    pub fn grasps(
+        &mut self,
+        object_id: &str,
+        instruction: &str,
+        n: usize,
+        seed: u64,
+    ) -> Result<Vec<ParsedGrasp>> {
         if self.cached.as_ref().is_none_or(|c| c.id != object_id) {
             let input = odg_infer::ObjectInput::from_pool(object_id, self.generator.num_points())
                 .map_err(|e| BaselineError::Model(e.to_string()))?;
             let views = odg_infer::render_views(&input, self.generator.view_size_px())
                 .map_err(|e| BaselineError::Model(e.to_string()))?;
-            let solid = odg_geom::try_solid(&input.mesh, object_id).map_err(|e| BaselineError::BadObject {
-                object: object_id.into(),
-                reason: e.to_string(),
+            let solid = odg_geom::try_solid(&input.mesh, object_id).map_err(|e| {
+                BaselineError::BadObject {
+                    object: object_id.into(),
+                    reason: e.to_string(),
+                }
             })?;
             self.cached = Some(CachedObject {
                 id: object_id.into(),
@@ -94,12 +109,15 @@ impl AffOptSource {
             .map(|p| Point3::new(p[0] as f64, p[1] as f64, p[2] as f64))
             .collect();
         let affordance: Vec<f64> = generated.affordance.iter().map(|&a| a as f64).collect();
-        let object = AffordanceObject::try_new(object_id, &c.solid, points, affordance, &self.config)?;
+        let object =
+            AffordanceObject::try_new(object_id, &c.solid, points, affordance, &self.config)?;
         let grasps = optimize_grasps(&self.hand, &self.anchors, &object, &self.config, n, seed)?;
         Ok(grasps
             .into_iter()
             .map(|g| ParsedGrasp {
-                squeeze: self.squeeze.then(|| odg_infer::squeeze(&g.action, &self.limits_rad)),
+                squeeze: self
+                    .squeeze
+                    .then(|| odg_infer::squeeze(&g.action, &self.limits_rad)),
                 grasp: g.action,
                 pregrasp: None,
             })
@@ -115,7 +133,12 @@ impl GraspSource for AffOptSource {
             self.generator.dir.display()
         )
     }
-    fn generate(&mut self, sample: &Sample, n: usize, seed: u64) -> std::result::Result<Vec<ParsedGrasp>, String> {
+    fn generate(
+        &mut self,
+        sample: &Sample,
+        n: usize,
+        seed: u64,
+    ) -> std::result::Result<Vec<ParsedGrasp>, String> {
         self.grasps(&sample.object_id, &sample.instruction, n, seed)
             .map_err(|e| e.to_string())
     }

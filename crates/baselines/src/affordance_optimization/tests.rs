@@ -38,7 +38,10 @@ fn sphere_object(config: &AffOptConfig) -> AffordanceObject<'static> {
             Point3::from(Vec3::new(r * phi.cos(), r * phi.sin(), z) * SPHERE.radius_m)
         })
         .collect();
-    let aff = points.iter().map(|p| (p.z / SPHERE.radius_m).max(0.0)).collect();
+    let aff = points
+        .iter()
+        .map(|p| (p.z / SPHERE.radius_m).max(0.0))
+        .collect();
     AffordanceObject::try_new("sphere", &SPHERE, points, aff, config).expect("valid object")
 }
 
@@ -58,11 +61,22 @@ fn check_gradient(weights: AffOptWeights, standoff_m: f64, what: &str) {
     x[4] = -0.03;
     x[5] = 0.02;
     let f = |x: &[f64; CONFIG_DIM]| {
-        evaluate(h, anchors, &object, &weights, config.alignment_gamma, &param, x)
-            .expect("evaluates")
+        evaluate(
+            h,
+            anchors,
+            &object,
+            &weights,
+            config.alignment_gamma,
+            &param,
+            x,
+        )
+        .expect("evaluates")
     };
     let (t, g) = f(&x);
-    assert!(t.total > 1e-6, "{what}: the term must be active here: {t:?}");
+    assert!(
+        t.total > 1e-6,
+        "{what}: the term must be active here: {t:?}"
+    );
     let eps = 1e-7;
     for k in 0..CONFIG_DIM {
         let (mut xp, mut xm) = (x, x);
@@ -152,11 +166,20 @@ fn initial_palm_faces_the_centre_from_beyond_the_top_affordance_point() {
     let palm = r * h.geometry.palm.center_in_root.coords + t;
     let normal = r * h.geometry.palm.normal_in_root;
     let to_centre = (object.centre.coords - palm).normalize();
-    assert!(normal.dot(&to_centre) > 0.999, "palm normal {normal:?} vs {to_centre:?}");
+    assert!(
+        normal.dot(&to_centre) > 0.999,
+        "palm normal {normal:?} vs {to_centre:?}"
+    );
     let d = (object.points[top] - object.centre).normalize();
     let expected = object.points[top].coords + d * config.init_standoff_m;
-    assert!((palm - expected).norm() < 1e-9, "palm at {palm:?}, expected {expected:?}");
-    assert!(object.points[top].z > 0.039, "the top point is on the high cap");
+    assert!(
+        (palm - expected).norm() < 1e-9,
+        "palm at {palm:?}, expected {expected:?}"
+    );
+    assert!(
+        object.points[top].z > 0.039,
+        "the top point is on the high cap"
+    );
 }
 
 #[test]
@@ -183,7 +206,10 @@ fn optimisation_lowers_the_energy_stays_in_limits_and_is_deterministic_per_seed(
         assert!(g.terms.attraction_m < g.initial_terms.attraction_m);
         for (j, q) in g.action.joints_rad.iter().enumerate() {
             let [lo, hi] = h.geometry.joint_limits_rad[j];
-            assert!(*q > lo - 0.02 && *q < hi + 0.02, "joint {j} = {q} outside [{lo}, {hi}]");
+            assert!(
+                *q > lo - 0.02 && *q < hi + 0.02,
+                "joint {j} = {q} outside [{lo}, {hi}]"
+            );
         }
     }
 }
@@ -194,7 +220,10 @@ fn bad_affordance_and_config_are_refused_by_name() {
     let pts = vec![Point3::new(0.04, 0.0, 0.0), Point3::new(0.0, 0.04, 0.0)];
     let e = AffordanceObject::try_new("ball", &SPHERE, pts.clone(), vec![0.5], &config)
         .expect_err("length mismatch");
-    assert!(e.to_string().contains("ball") && e.to_string().contains("1 values for 2 points"), "{e}");
+    assert!(
+        e.to_string().contains("ball") && e.to_string().contains("1 values for 2 points"),
+        "{e}"
+    );
     let e = AffordanceObject::try_new("ball", &SPHERE, pts.clone(), vec![0.5, f64::NAN], &config)
         .expect_err("NaN");
     assert!(e.to_string().contains("value 1"), "{e}");
@@ -213,5 +242,10 @@ fn bad_affordance_and_config_are_refused_by_name() {
         max_steps: 0,
         ..config
     };
-    assert!(bad.try_validate().expect_err("steps").to_string().contains("max_steps"));
+    assert!(
+        bad.try_validate()
+            .expect_err("steps")
+            .to_string()
+            .contains("max_steps")
+    );
 }

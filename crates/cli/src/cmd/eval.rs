@@ -14,7 +14,9 @@ use odg_eval::samples::{SplitSel, build_samples, default_instructions, read_inst
 #[derive(clap::Args, Debug)]
 #[command(
     args_conflicts_with_subcommands = true,
-    long_about = "Evaluate a checkpoint on the test samples (3 test instances per test category, \
+    long_about = "Evaluate a method (--method ours: the OpenDexGrasp checkpoint; affopt: the \
+        Affordance + Optimization baseline over that checkpoint's predicted affordance; dgn2: a \
+        DexGraspNet 2.0* checkpoint) on the test samples (3 test instances per test category, \
         each with its category's instructions, or those of --instructions): per sample, --trials \
         grasps; SIV (cm³, 1 mm voxels), penetration depth (cm), SR / SD under the paper's MuJoCo \
         protocol, SR under the six-direction protocol, style diversity, functional alignment \
@@ -38,9 +40,19 @@ enum EvalCommand {
 
 #[derive(clap::Args, Debug)]
 struct RunArgs {
-    /// Checkpoint folder (model.json + model.safetensors); default models/default.
+    /// Which method makes the grasps: ours (the OpenDexGrasp checkpoint), affopt (Affordance +
+    /// Optimization: Adam on the 28-D hand configuration against the checkpoint's predicted
+    /// affordance) or dgn2 (DexGraspNet 2.0*, a checkpoint of `opendexgrasp baseline train`).
+    #[arg(long, default_value = "ours")]
+    method: String,
+    /// Checkpoint folder: for ours and affopt an OpenDexGrasp checkpoint (model.json +
+    /// model.safetensors; default models/default), for dgn2 a DexGraspNet 2.0* checkpoint
+    /// (default models/dgn2).
     #[arg(long)]
     model: Option<PathBuf>,
+    /// affopt only: Adam steps per grasp at most (default 300, the paper's).
+    #[arg(long)]
+    affopt_steps: Option<usize>,
     /// func-seen, func-unseen, nonfunc-seen, nonfunc-unseen or all.
     #[arg(long, default_value = "all")]
     split: String,
@@ -159,31 +171,13 @@ fn evaluate(a: RunArgs) -> Result<()> {
             a.split
         );
     }
-    let model_dir = a
-        .model
-        .clone()
-        .unwrap_or_else(|| odg_core::paths::repo_root().join("models/default"));
-    if !model_dir.join("model.json").exists() {
-        bail!(
-            "no checkpoint at {} (model.json missing): pass --model DIR with a folder written by the trainer",
-            model_dir.display()
-        );
-    }
-    let generator = odg_infer::Generator::load(&model_dir)
-        .with_context(|| format!("loading the checkpoint {}", model_dir.display()))?;
-    let hand = odg_hand::HandModel::try_shadow_default()
-        .context("loading the Shadow Hand (run bash scripts/setup)")?;
-    let mut source = InferSource {
-        generator,
-        limits_rad: hand.joint_limits_rad().to_vec(),
-        squeeze: !a.no_squeeze,
-        cached: None,
-    };
+    let squeeze = !a.no_squeeze;
+    let mut source = make_source(&a, squeeze)?;
     let settings = RunSettings {
         source: source.name(),
         trials: a.trials,
         seed: a.seed,
-        squeeze: !a.no_squeeze,
+        squeeze,
     };
     eprintln!(
         "{} samples × {} trials ({} split); results in {}",
@@ -192,7 +186,8 @@ fn evaluate(a: RunArgs) -> Result<()> {
         a.split,
         out.display()
     );
-    let outcome = run_eval(&mut source, &samples, &settings, &out, true).context("evaluating")?;
+    let outcome =
+        run_eval(source.as_mut(), &samples, &settings, &out, true).context("evaluating")?;
     eprintln!(
         "{} samples evaluated, {} already done; results in {}",
         outcome.evaluated,
@@ -201,15 +196,76 @@ fn evaluate(a: RunArgs) -> Result<()> {
     );
     let rows =
         odg_eval::report::write_report(&[out.as_path()], &out).context("writing the tables")?;
-    print!("{}", odg_eval::report::markdown(&rows));
+    print!("{}", odg_eval::report::markdown_all(&rows));
     Ok(())
+}
+
+/// The grasp source of `--method`, loaded from `--model` (or the method's default folder).
+fn make_source(a: &RunArgs, squeeze: bool) -> Result<Box<dyn GraspSource>> {
+    let root = odg_core::paths::repo_root();
+    if a.affopt_steps.is_some() && a.method != "affopt" {
+        bail!(
+            "--affopt-steps applies to --method affopt only (this is --method {})",
+            a.method
+        );
+    }
+    match a.method.as_str() {
+        "ours" | "affopt" => {
+            let model_dir = a
+                .model
+                .clone()
+                .unwrap_or_else(|| root.join("models/default"));
+            if !model_dir.join("model.json").exists() {
+                bail!(
+                    "no checkpoint at {} (model.json missing): pass --model DIR with a folder written by the trainer",
+                    model_dir.display()
+                );
+            }
+            let generator = odg_infer::Generator::load(&model_dir)
+                .with_context(|| format!("loading the checkpoint {}", model_dir.display()))?;
+            if a.method == "ours" {
+                let hand = odg_hand::HandModel::try_shadow_default()
+                    .context("loading the Shadow Hand (run bash scripts/setup)")?;
+                return Ok(Box::new(InferSource {
+                    generator,
+                    limits_rad: hand.joint_limits_rad().to_vec(),
+                    squeeze,
+                    cached: None,
+                }));
+            }
+            let mut config = odg_baselines::affordance_optimization::AffOptConfig::default();
+            if let Some(steps) = a.affopt_steps {
+                config.max_steps = steps;
+            }
+            config
+                .try_validate()
+                .with_context(|| format!("--affopt-steps {}", config.max_steps))?;
+            let source = odg_baselines::affordance_optimization::AffOptSource::try_new(
+                generator, config, squeeze,
+            )
+            .context("setting up the Affordance + Optimization baseline")?;
+            Ok(Box::new(source))
+        }
+        "dgn2" => {
+            let model_dir = a.model.clone().unwrap_or_else(|| root.join("models/dgn2"));
+            let source = odg_baselines::dexgraspnet2::Dgn2Source::load(&model_dir, squeeze)
+                .with_context(|| {
+                    format!(
+                        "loading the DexGraspNet 2.0* checkpoint {} (train one with `opendexgrasp baseline train --method dgn2`)",
+                        model_dir.display()
+                    )
+                })?;
+            Ok(Box::new(source))
+        }
+        other => bail!("--method {other:?}: expected ours, affopt or dgn2"),
+    }
 }
 
 fn report(r: ReportArgs) -> Result<()> {
     let out = r.out.clone().unwrap_or_else(|| r.dirs[0].clone());
     let dirs: Vec<&std::path::Path> = r.dirs.iter().map(|d| d.as_path()).collect();
     let rows = odg_eval::report::write_report(&dirs, &out).context("eval report")?;
-    print!("{}", odg_eval::report::markdown(&rows));
+    print!("{}", odg_eval::report::markdown_all(&rows));
     eprintln!(
         "wrote {}/results.md, results.tex, results.json",
         out.display()
