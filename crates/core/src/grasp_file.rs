@@ -38,6 +38,20 @@ pub struct GraspFile {
     /// The frame of the actions; only `"object"` is accepted.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub frame: Option<String>,
+    /// The hand the actions drive, when it is not the default gymnasium-robotics Shadow Hand:
+    /// the MJCF path (e.g. the Menagerie `right_hand.xml` of grasps imported from DexGraspBench,
+    /// whose root frame is its `rh_palm` link).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hand: Option<String>,
+    /// Uniform scale of the object's mesh file the actions were made for (DexGraspBench's
+    /// `obj_scale`), when the object is a mesh file used at a scale other than 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub object_scale: Option<f64>,
+    /// Pose of the object in the world of the scene the grasps were made or judged in,
+    /// `[x, y, z, qw, qx, qy, qz]` (DexGraspBench's `obj_pose`: its six test forces are in that
+    /// world). Absent means the identity.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub world_from_object_xyz_wxyz: Option<[f64; 7]>,
     /// The grasps.
     pub grasps: Vec<GraspEntry>,
 }
@@ -60,6 +74,9 @@ impl GraspFile {
             format: Some(Self::FORMAT.into()),
             object,
             frame: Some("object".into()),
+            hand: None,
+            object_scale: None,
+            world_from_object_xyz_wxyz: None,
             grasps: grasps
                 .iter()
                 .map(|a| GraspEntry {
@@ -110,6 +127,25 @@ impl GraspFile {
                     reason: format!("frame {frame:?} is not supported; expected \"object\""),
                 });
             }
+        }
+        if let Some(scale) = file.object_scale
+            && !(scale.is_finite() && scale > 0.0)
+        {
+            return Err(CoreError::GraspFile {
+                path: "<input>".into(),
+                reason: format!("object_scale {scale} is not a positive number"),
+            });
+        }
+        if let Some(pose) = &file.world_from_object_xyz_wxyz
+            && (pose.iter().any(|v| !v.is_finite())
+                || pose[3..].iter().map(|v| v * v).sum::<f64>().sqrt() < 1e-9)
+        {
+            return Err(CoreError::GraspFile {
+                path: "<input>".into(),
+                reason: format!(
+                    "world_from_object_xyz_wxyz {pose:?} must be finite with a non-zero quaternion"
+                ),
+            });
         }
         if file.grasps.is_empty() {
             return Err(CoreError::GraspFile {
@@ -192,5 +228,30 @@ mod tests {
         .unwrap_err()
         .to_string();
         assert!(e.contains("extra"), "{e}");
+    }
+
+    #[test]
+    fn hand_scale_and_pose_are_kept_and_checked() {
+        let text = format!(
+            "{{\"hand\": \"right_hand.xml\", \"object_scale\": 0.06, \
+             \"world_from_object_xyz_wxyz\": [0, 0, 0.1, 1, 0, 0, 0], \
+             \"grasps\": [{{\"action\": {}}}]}}",
+            action_json(31)
+        );
+        let (file, _) = GraspFile::parse(&text).unwrap();
+        assert_eq!(file.hand.as_deref(), Some("right_hand.xml"));
+        assert_eq!(file.object_scale, Some(0.06));
+        assert_eq!(
+            file.world_from_object_xyz_wxyz,
+            Some([0.0, 0.0, 0.1, 1.0, 0.0, 0.0, 0.0])
+        );
+        let e = GraspFile::parse(&text.replace("0.06", "-1"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("object_scale -1"), "{e}");
+        let e = GraspFile::parse(&text.replace("0.1, 1, 0, 0, 0", "0.1, 0, 0, 0, 0"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("world_from_object_xyz_wxyz"), "{e}");
     }
 }

@@ -16,6 +16,9 @@ fn main() {
     if args.get(3).is_some_and(|s| s == "per_direction") {
         cfg.approach = ApproachMode::PerDirection;
     }
+    if args.get(3).is_some_and(|s| s == "settled") {
+        cfg.settled_stop = Some(Default::default());
+    }
     let r = compare_with_peer(
         &data,
         &idx,

@@ -35,6 +35,11 @@ impl PeerData {
         if !dir.is_dir() {
             return Err(bad("not a folder".into()));
         }
+        // MuJoCo resolves the hand's mesh files against its own working directory, not the
+        // MJCF's, when the path is relative: work with the absolute folder from here on.
+        let dir = &dir
+            .canonicalize()
+            .map_err(|e| bad(format!("cannot resolve the folder: {e}")))?;
         let jsonl = dir.join("grasps.jsonl");
         let hand_xml = dir.join("hand/right_hand.xml");
         let objects = dir.join("objects");

@@ -61,6 +61,36 @@ pub struct ProtocolConfig {
     pub piece_order: PieceOrder,
     /// Whether the approach is simulated once or per direction. Default `shared`.
     pub approach: ApproachMode,
+    /// Stop a direction early once the object has come to rest under the force (see
+    /// [`SettledStop`]). Default `None`: every check runs, as in DexGraspBench.
+    pub settled_stop: Option<SettledStop>,
+}
+
+/// An early stop for a direction whose object has come to rest under the force: at a check
+/// (from the `min_checks`-th on), when the object moved less than `max_creep_m` and turned less
+/// than `max_creep_deg` since the previous check, and even creeping at that rate for every
+/// remaining check would keep it inside both thresholds, the direction counts as held with the
+/// displacement measured at that check. Not part of DexGraspBench: it trades the last digits of
+/// `delta_pos` for fewer steps on held grasps; its agreement is measured in docs/BENCHMARKS.md.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SettledStop {
+    /// Checks that always run before a stop is considered (≥ 2: one to compare with).
+    pub min_checks: usize,
+    /// Largest object displacement between two consecutive checks that counts as at rest, m.
+    pub max_creep_m: f64,
+    /// Largest object rotation between two consecutive checks that counts as at rest, degrees.
+    pub max_creep_deg: f64,
+}
+
+impl Default for SettledStop {
+    fn default() -> Self {
+        SettledStop {
+            min_checks: 2,
+            max_creep_m: 1e-4,
+            max_creep_deg: 0.05,
+        }
+    }
 }
 
 /// The order in which the convex pieces become geoms. The order changes MuJoCo's contact order
@@ -100,6 +130,7 @@ impl Default for ProtocolConfig {
             root_position_interp_f32: true,
             piece_order: PieceOrder::Directory,
             approach: ApproachMode::Shared,
+            settled_stop: None,
         }
     }
 }
@@ -142,6 +173,23 @@ impl ProtocolConfig {
         ] {
             if v == 0 {
                 return bad(f, v.to_string(), "must be at least 1");
+            }
+        }
+        if let Some(st) = &self.settled_stop {
+            if st.min_checks < 2 {
+                return bad(
+                    "settled_stop.min_checks",
+                    st.min_checks.to_string(),
+                    "must be at least 2 (the first check has nothing to compare with)",
+                );
+            }
+            for (f, v) in [
+                ("settled_stop.max_creep_m", st.max_creep_m),
+                ("settled_stop.max_creep_deg", st.max_creep_deg),
+            ] {
+                if !(v.is_finite() && v >= 0.0) {
+                    return bad(f, v.to_string(), "must be a non-negative number");
+                }
             }
         }
         if !(1..=6).contains(&self.condim) || self.condim == 2 || self.condim == 5 {

@@ -7,10 +7,12 @@
 //!   dict `obj_path`, `obj_scale`, `obj_pose`, `pregrasp_qpos`, `grasp_qpos`, `squeeze_qpos`);
 //! - [`scene`], [`config`], [`protocol`]: its six-direction MuJoCo evaluation, reimplemented
 //!   (real MuJoCo through `mujoco-rs`), with the shared-approach speed-up;
-//! - [`agreement`]: running it over a peer data folder and comparing with the peer's verdicts.
+//! - [`agreement`]: running it over a peer data folder and comparing with the peer's verdicts;
+//! - [`convert`]: its records ↔ this project's grasp file (`peer import` / `peer export`).
 
 pub mod agreement;
 pub mod config;
+pub mod convert;
 pub mod error;
 pub mod npy;
 pub mod protocol;
@@ -21,7 +23,8 @@ pub mod scene;
 pub use agreement::{
     AgreementReport, Confusion, PeerData, RunOptions, compare_with_peer, evaluate_grasps, run_batch,
 };
-pub use config::{ApproachMode, PieceOrder, ProtocolConfig};
+pub use config::{ApproachMode, PieceOrder, ProtocolConfig, SettledStop};
+pub use convert::{ImportedGroup, grasp_file_to_records, records_to_grasp_files};
 pub use error::DgbError;
 pub use protocol::{Evaluator, Verdict};
 pub use qpos::{DGB_JOINT_ORDER, QPOS_DIM, QposMapping};

@@ -318,15 +318,32 @@ impl<'a> Evaluator<'a> {
         d.xfrc_applied_mut()[self.scene.object_body] =
             [f * dv[0], f * dv[1], f * dv[2], 0.0, 0.0, 0.0];
         let (mut dp, mut da) = (0.0, 0.0);
-        for _ in 0..self.cfg.checks {
+        let mut previous = *initial;
+        for check in 0..self.cfg.checks {
             for _ in 0..self.cfg.steps_per_check {
                 d.step();
             }
             *steps += self.cfg.steps_per_check;
-            (dp, da) = delta_pose(initial, &self.object_pose(d));
+            let now = self.object_pose(d);
+            (dp, da) = delta_pose(initial, &now);
             if !(dp < self.cfg.trans_threshold_m && da < self.cfg.angle_threshold_deg) {
                 return (true, dp, da);
             }
+            if let Some(st) = &self.cfg.settled_stop {
+                let (creep_m, creep_deg) = delta_pose(&previous, &now);
+                // Rotation from delta_pose reads near 360° for a sign-flipped quaternion.
+                let creep_deg = creep_deg.min(360.0 - creep_deg);
+                let left = (self.cfg.checks - 1 - check) as f64;
+                if check + 1 >= st.min_checks
+                    && creep_m <= st.max_creep_m
+                    && creep_deg <= st.max_creep_deg
+                    && dp + left * creep_m < self.cfg.trans_threshold_m
+                    && da + left * creep_deg < self.cfg.angle_threshold_deg
+                {
+                    return (false, dp, da);
+                }
+            }
+            previous = now;
         }
         (false, dp, da)
     }
