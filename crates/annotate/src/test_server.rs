@@ -215,9 +215,7 @@ fn serve(
             respond(stream, 200, &body)
         }
         Some(Reply::RawBody(b)) => respond(stream, 200, &b),
-        Some(Reply::Status(code)) => {
-            respond(stream, code, "{\"error\": \"scripted failure\"}")
-        }
+        Some(Reply::Status(code)) => respond(stream, code, "{\"error\": \"scripted failure\"}"),
         Some(Reply::Hang(d)) => {
             std::thread::sleep(d);
             Ok(())

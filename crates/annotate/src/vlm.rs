@@ -426,12 +426,10 @@ pub mod tls {
     pub fn client_config(pem: &Path) -> Result<rustls::ClientConfig, AnnotateError> {
         let mut roots = rustls::RootCertStore::empty();
         for c in read_certificates(pem)? {
-            roots
-                .add(c)
-                .map_err(|e| AnnotateError::BadConfig {
-                    field: "ca_cert_pem",
-                    reason: format!("{}: not a usable CA certificate: {e}", pem.display()),
-                })?;
+            roots.add(c).map_err(|e| AnnotateError::BadConfig {
+                field: "ca_cert_pem",
+                reason: format!("{}: not a usable CA certificate: {e}", pem.display()),
+            })?;
         }
         Ok(rustls::ClientConfig::builder_with_provider(Arc::new(
             rustls::crypto::ring::default_provider(),

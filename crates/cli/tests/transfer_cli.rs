@@ -130,10 +130,75 @@ fn demos_then_transfer_writes_align_shards_and_resumes() {
                 .is_some_and(|x| x == "parquet"))
     );
     assert!(out.join("pairs").join("can__small.json").exists());
+    // The pair's decoder and latents are saved (safetensors + JSON).
+    let dec = out.join("decoders");
+    assert!(dec.join("can__small.safetensors").is_file());
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dec.join("can__small.json")).unwrap())
+            .unwrap();
+    assert_eq!(meta["format"], "opendexgrasp-deepsdf/1");
+    assert!(meta["instance_ids"].as_array().unwrap().len() >= 2);
+    let report = |out: &std::path::Path| -> serde_json::Value {
+        serde_json::from_str(
+            &std::fs::read_to_string(out.join("pairs").join("can__small.json")).unwrap(),
+        )
+        .unwrap()
+    };
+    let first = report(&out);
+    assert_eq!(first["deepsdf_reused"], false);
+
+    // `dataset stats` on the Align folder: the demonstrations / attempts / successes / ratio
+    // of the manifest, in total and per pair.
+    let o = bin().args(["dataset", "stats"]).arg(&out).output().unwrap();
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let kept = m["transfer_successes"].as_u64().unwrap();
+    assert!(table.contains("transfer ratio"), "{table}");
+    assert!(
+        table.contains(&format!("| can/small | {n} | 1 | {n} | {kept} |")),
+        "{table}"
+    );
+    assert!(
+        table.contains(&format!("{:.3}", m["transfer_ratio"].as_f64().unwrap())),
+        "{table}"
+    );
+    let o = bin()
+        .args(["dataset", "stats", "--json"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(j["align"]["demonstrations"].as_u64().unwrap() as usize, n);
+    assert_eq!(j["align"]["transfer_successes"], m["transfer_successes"]);
+    assert_eq!(j["align"]["per_pair"][0]["pair"], "can/small");
+    assert_eq!(
+        j["align"]["per_pair"][0]["transfer_attempts"]
+            .as_u64()
+            .unwrap() as usize,
+        n
+    );
+    let o = bin()
+        .args(["dataset", "stats"])
+        .arg(dir.path().join("nowhere"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("nowhere"), "{err}");
+
     let o = run();
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(
         o.status.success() && stdout.contains("skipped"),
         "rerun did not resume: {stdout}"
     );
+
+    // A run killed after training (pair report not yet written) reuses the saved decoder and
+    // the finished target, and reaches the same counts.
+    std::fs::remove_file(out.join("pairs").join("can__small.json")).unwrap();
+    let o = run();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let again = report(&out);
+    assert_eq!(again["deepsdf_reused"], true);
+    assert_eq!(again["transfer_successes"], first["transfer_successes"]);
+    assert_eq!(again["chamfer_m"], first["chamfer_m"]);
 }

@@ -146,6 +146,7 @@ pub fn write_scale_shard(
         seconds: 0.0,
         no_grasp_reason: Some("fixture grasps (odg_data::fixtures), not synthesised".into()),
         stage_seconds: Default::default(),
+        failures: Default::default(),
     };
     std::fs::create_dir_all(dir).map_err(crate::DataError::io(dir))?;
     odg_synth::shard::write_object(dir, records, &summary, || {}).map_err(|e| {

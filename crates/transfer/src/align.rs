@@ -6,6 +6,7 @@
 
 use crate::error::TransferError;
 use crate::pipeline::{AttemptReport, TransferConfig, fit_pair, prepare, transfer_one};
+use crate::store::{CachedShapes, TrainedFrom, load_pair_shapes, save_pair_shapes};
 use odg_core::GraspAction;
 use odg_core::grasp_file::ParsedGrasp;
 use odg_objects::{CategorySizePair, ObjectPool, Split};
@@ -39,6 +40,30 @@ pub struct PairReport {
     pub chamfer_m: BTreeMap<String, f64>,
     /// Final clamped-L1 training loss (normalised units).
     pub deepsdf_final_loss: f64,
+    pub attempts: Vec<AttemptReport>,
+    /// Seconds of the run that finished the pair (a resumed pair counts only its last run).
+    pub seconds: f64,
+    /// Whether the DeepSDF decoder was loaded from `OUT/decoders/` instead of trained.
+    #[serde(default)]
+    pub deepsdf_reused: bool,
+    /// Seconds the DeepSDF training and reconstruction check took when they ran (also when
+    /// reused: the saved figure).
+    #[serde(default)]
+    pub deepsdf_seconds: f64,
+    /// Seconds each target's transfers took (when they ran, also for targets finished by an
+    /// earlier, killed run).
+    #[serde(default)]
+    pub target_seconds: BTreeMap<String, f64>,
+}
+
+/// One target's finished attempts (`pairs/<category>__<size>.targets/<id>.json`), written
+/// after its shard: a rerun of a killed pair skips the targets it finds here.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TargetDone {
+    pub target_id: String,
+    pub seed: u64,
+    pub demonstrations: usize,
     pub attempts: Vec<AttemptReport>,
     pub seconds: f64,
 }
@@ -171,6 +196,7 @@ fn summary(
             .is_empty()
             .then(|| "no transfer passed validation".to_string()),
         stage_seconds: Default::default(),
+        failures: Default::default(),
     }
 }
 
@@ -205,7 +231,26 @@ pub fn run_pair<K: Kinematics>(
     if let Some(m) = max_targets {
         targets.truncate(m);
     }
-    let shapes = fit_pair(pool, &train_ids, config, seed)?;
+    let stem = pair_stem(pair);
+    let from = TrainedFrom::new(&train_ids, config, seed);
+    let decoder_dir = out.join("decoders");
+    let (shapes, deepsdf_reused, deepsdf_seconds) =
+        match load_pair_shapes(&decoder_dir, &stem, &from)? {
+            CachedShapes::Reused {
+                shapes,
+                fit_seconds,
+            } => (shapes, true, fit_seconds),
+            other => {
+                if let CachedShapes::Stale(why) = other {
+                    eprintln!("{stem}: {why}; training again");
+                }
+                let t0 = Instant::now();
+                let shapes = fit_pair(pool, &train_ids, config, seed)?;
+                let secs = t0.elapsed().as_secs_f64();
+                save_pair_shapes(&decoder_dir, &stem, &shapes, &from, secs)?;
+                (shapes, false, secs)
+            }
+        };
     let source = prepare(pool, &pair.representative_id, seed)?;
     let demo_records: Vec<GraspRecord> = demos
         .iter()
@@ -228,7 +273,16 @@ pub fn run_pair<K: Kinematics>(
     )
     .map_err(|e| io_err(&demo_dir, e))?;
     let mut attempts = Vec::new();
+    let mut target_seconds = BTreeMap::new();
+    let targets_dir = out.join("pairs").join(format!("{stem}.targets"));
+    std::fs::create_dir_all(&targets_dir).map_err(|e| io_err(&targets_dir, e))?;
     for t in &targets {
+        let done_path = targets_dir.join(format!("{}.json", t.replace('/', "__")));
+        if let Some(done) = read_target_done(&done_path, t, seed, demos.len())? {
+            target_seconds.insert(t.clone(), done.seconds);
+            attempts.extend(done.attempts);
+            continue;
+        }
         let t0 = Instant::now();
         let target = prepare(pool, t, seed)?;
         use rayon::prelude::*;
@@ -238,26 +292,34 @@ pub fn run_pair<K: Kinematics>(
             .map(|(i, a)| transfer_one(hand, &shapes, &source, &target, a, i, config, seed))
             .collect();
         let mut kept = Vec::new();
+        let mut target_attempts = Vec::new();
         for r in results {
             let (rep, rec) = r?;
-            attempts.push(rep);
+            target_attempts.push(rep);
             kept.extend(rec);
         }
+        let seconds = t0.elapsed().as_secs_f64();
         let dir = out.join("transfer");
         write_object(
             &dir,
             &kept,
-            &summary(
-                t,
-                &target.category,
-                seed,
-                &kept,
-                demos.len(),
-                t0.elapsed().as_secs_f64(),
-            ),
+            &summary(t, &target.category, seed, &kept, demos.len(), seconds),
             || {},
         )
         .map_err(|e| io_err(&dir, e))?;
+        let done = TargetDone {
+            target_id: t.clone(),
+            seed,
+            demonstrations: demos.len(),
+            attempts: target_attempts,
+            seconds,
+        };
+        write_atomic(
+            &done_path,
+            &serde_json::to_string_pretty(&done).expect("plain data"),
+        )?;
+        target_seconds.insert(t.clone(), seconds);
+        attempts.extend(done.attempts);
     }
     let report = PairReport {
         category: pair.category.clone(),
@@ -271,13 +333,35 @@ pub fn run_pair<K: Kinematics>(
         deepsdf_final_loss: shapes.decoder.final_loss,
         attempts,
         seconds: start.elapsed().as_secs_f64(),
+        deepsdf_reused,
+        deepsdf_seconds,
+        target_seconds,
     };
-    let path = out.join("pairs").join(format!("{}.json", pair_stem(pair)));
+    let path = out.join("pairs").join(format!("{stem}.json"));
     write_atomic(
         &path,
         &serde_json::to_string_pretty(&report).expect("plain data"),
     )?;
     Ok(report)
+}
+
+/// A target finished by an earlier run of the same pair, seed and demonstrations (None if
+/// absent or from another run, which is then redone).
+fn read_target_done(
+    path: &Path,
+    target: &str,
+    seed: u64,
+    demonstrations: usize,
+) -> Result<Option<TargetDone>, TransferError> {
+    if !path.exists() {
+        return Ok(None);
+    }
+    let text = std::fs::read_to_string(path).map_err(|e| io_err(path, e))?;
+    let done: TargetDone = serde_json::from_str(&text).map_err(|e| io_err(path, e))?;
+    Ok(
+        (done.target_id == target && done.seed == seed && done.demonstrations == demonstrations)
+            .then_some(done),
+    )
 }
 
 /// Recomputes `align_manifest.json` from the finished pair reports in `out`.
@@ -319,4 +403,50 @@ pub fn write_manifest(out: &Path, config: &TransferConfig) -> Result<AlignManife
         &serde_json::to_string_pretty(&manifest).expect("plain data"),
     )?;
     Ok(manifest)
+}
+
+/// An Align folder read back: its manifest and the finished pairs' reports (sorted by name).
+#[derive(Clone, Debug)]
+pub struct AlignSummary {
+    pub manifest: AlignManifest,
+    pub pairs: Vec<PairReport>,
+}
+
+/// Reads `OUT/align_manifest.json` and `OUT/pairs/*.json` of a `transfer` output folder.
+///
+/// Errors name the file: no manifest (not a `transfer` output, or no pair finished yet), a
+/// manifest of another format, or an unreadable pair report.
+pub fn read_align(out: &Path) -> Result<AlignSummary, TransferError> {
+    let path = out.join("align_manifest.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| {
+        io_err(
+            &path,
+            format!("{e} (expected the output folder of `opendexgrasp transfer`)"),
+        )
+    })?;
+    let manifest: AlignManifest = serde_json::from_str(&text).map_err(|e| io_err(&path, e))?;
+    if manifest.format != ALIGN_FORMAT {
+        return Err(io_err(
+            &path,
+            format!(
+                "field `format` is {:?}, expected {ALIGN_FORMAT:?}",
+                manifest.format
+            ),
+        ));
+    }
+    let dir = out.join("pairs");
+    let mut paths: Vec<PathBuf> = match std::fs::read_dir(&dir) {
+        Ok(rd) => rd
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.is_file() && p.extension().is_some_and(|x| x == "json"))
+            .collect(),
+        Err(_) => Vec::new(),
+    };
+    paths.sort();
+    let mut pairs = Vec::new();
+    for p in paths {
+        let text = std::fs::read_to_string(&p).map_err(|e| io_err(&p, e))?;
+        pairs.push(serde_json::from_str(&text).map_err(|e| io_err(&p, e))?);
+    }
+    Ok(AlignSummary { manifest, pairs })
 }

@@ -167,11 +167,11 @@ impl Normalisation {
 
 /// A dense layer, `y = x W + b`, `W` row-major `[d_in][d_out]`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-struct Dense {
-    d_in: usize,
-    d_out: usize,
-    weight: Vec<f32>,
-    bias: Vec<f32>,
+pub(crate) struct Dense {
+    pub(crate) d_in: usize,
+    pub(crate) d_out: usize,
+    pub(crate) weight: Vec<f32>,
+    pub(crate) bias: Vec<f32>,
 }
 
 /// A trained pair decoder: the MLP weights, the instances' codes and the normalisation.
@@ -186,7 +186,7 @@ pub struct Decoder {
     pub instance_ids: Vec<String>,
     /// One code per instance.
     pub codes: Vec<Vec<f32>>,
-    layers: Vec<Dense>,
+    pub(crate) layers: Vec<Dense>,
     /// Final training loss (clamped L1, normalised units).
     pub final_loss: f64,
 }

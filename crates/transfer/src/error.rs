@@ -24,6 +24,12 @@ pub enum TransferError {
     /// Synthesis, kinematics or simulation failed underneath.
     #[error("{stage}: {reason}")]
     Stage { stage: &'static str, reason: String },
+    /// A saved pair decoder (`OUT/decoders/<pair>.json` / `.safetensors`) is unreadable or
+    /// inconsistent. Fix: delete both files of that pair; the rerun trains it again.
+    #[error(
+        "saved DeepSDF decoder {path}: {reason} (delete it and its .safetensors/.json twin to train again)"
+    )]
+    SavedDecoder { path: String, reason: String },
     /// Reading or writing an output file failed.
     #[error("{path}: {reason}")]
     Io { path: String, reason: String },

@@ -5,7 +5,8 @@
 //! instances by OakInk's eight steps — SDF samples ([`samples`]), a DeepSDF auto-decoder per
 //! pair and the reconstruction check ([`deepsdf`]), latent interpolation, contact extraction
 //! and tracking ([`track`]), refinement on the target ([`refine`]), a 300-step MuJoCo settle
-//! and the validation filter ([`pipeline`]). Demonstrations: [`demos`].
+//! and the validation filter ([`pipeline`]). Demonstrations: [`demos`]; saved pair decoders:
+//! [`store`].
 
 pub mod align;
 pub mod deepsdf;
@@ -14,6 +15,7 @@ pub mod error;
 pub mod pipeline;
 pub mod refine;
 pub mod samples;
+pub mod store;
 pub mod track;
 
 pub use deepsdf::{Decoder, DeepSdfConfig, Normalisation, chamfer_distance_m, train_pair};

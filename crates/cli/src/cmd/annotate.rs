@@ -74,6 +74,10 @@ pub struct Args {
     /// Side of the six views sent to the VLM, pixels.
     #[arg(long, default_value_t = 448)]
     vlm_view_px: u32,
+    /// PEM file of the CA an https VLM endpoint's certificate must chain to, instead of the
+    /// public roots (a self-hosted server with a private or self-signed CA).
+    #[arg(long, value_name = "PEM")]
+    vlm_ca_cert: Option<PathBuf>,
     /// Print the report as JSON.
     #[arg(long)]
     json: bool,
@@ -109,6 +113,7 @@ pub fn run(args: Args) -> Result<()> {
             c.max_attempts = args.vlm_max_attempts;
             c.backoff_base_s = args.vlm_backoff_s;
             c.backoff_max_s = c.backoff_max_s.max(args.vlm_backoff_s);
+            c.ca_cert_pem = args.vlm_ca_cert.clone();
             Annotator::Vlm(VlmClient::try_new(c).context("VLM settings")?)
         }
         _ => Annotator::Offline(OfflineAnnotator {

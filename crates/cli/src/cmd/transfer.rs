@@ -182,13 +182,18 @@ pub fn run(args: Args) -> Result<()> {
         .with_context(|| format!("transferring the demonstrations of {object}"))?;
         let worst = r.chamfer_m.values().fold(0.0f64, |m, v| m.max(*v));
         println!(
-            "{}: {} demos → {} targets, {}/{} transfers kept, DeepSDF Chamfer ≤ {:.2} mm, {:.0} s",
+            "{}: {} demos → {} targets, {}/{} transfers kept, DeepSDF Chamfer ≤ {:.2} mm ({}), {:.0} s",
             pair_stem(&pair),
             r.demonstrations,
             r.targets.len(),
             r.transfer_successes,
             r.transfer_attempts,
             1e3 * worst,
+            if r.deepsdf_reused {
+                "saved decoder reused"
+            } else {
+                "trained"
+            },
             r.seconds
         );
     }
