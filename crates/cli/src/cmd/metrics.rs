@@ -268,7 +268,14 @@ fn evaluate(args: EvalArgs) -> Result<()> {
             "--grasp GRASP.json is required (see docs/GRASP_FORMAT.md), or run `metrics bench --object MESH`"
         );
     };
-    let (_, grasps) = GraspFile::read(&grasp_path).context("reading the grasp file")?;
+    let (file, grasps) = GraspFile::read(&grasp_path).context("reading the grasp file")?;
+    if let Some(hand) = &file.hand {
+        bail!(
+            "{}: its grasps drive the hand {hand:?}; `metrics` poses the default gymnasium \
+             Shadow Hand, so its numbers would be wrong for them",
+            grasp_path.display()
+        );
+    }
     let (object_path, object) = load_object(&args.object, &config)?;
     let hand = MetricsHand::try_new(args.object.keypoints)?;
     let mut reports = Vec::with_capacity(grasps.len());

@@ -3,8 +3,14 @@
 
 use anyhow::{Context, bail};
 use clap::Subcommand;
-use odg_dexgraspbench::{ApproachMode, PeerData, ProtocolConfig, RunOptions, compare_with_peer};
-use std::path::PathBuf;
+use odg_core::grasp_file::GraspFile;
+use odg_dexgraspbench::npy::GraspNpy;
+use odg_dexgraspbench::record::{read_jsonl, write_jsonl};
+use odg_dexgraspbench::{
+    ApproachMode, GraspRecord, JsonlRecord, PeerData, ProtocolConfig, QposMapping, RunOptions,
+    compare_with_peer, grasp_file_to_records, records_to_grasp_files,
+};
+use std::path::{Path, PathBuf};
 
 /// Flags of `peer`.
 #[derive(clap::Args, Debug)]
@@ -18,6 +24,46 @@ enum PeerCommand {
     /// Re-evaluate a DexGraspBench data folder's grasps with its protocol (real MuJoCo) and
     /// print the agreement with its recorded verdicts.
     Eval(EvalArgs),
+    /// Convert DexGraspBench grasp records (a `grasps.jsonl`, one `.npy`, or a folder searched
+    /// for `.npy` files, as BODex and DexGraspNet write them) into this project's grasp files:
+    /// one file per object, scale and pose, with pregrasp, grasp and squeeze as 31-D actions.
+    Import(ImportArgs),
+    /// Convert grasp files written by `peer import` (or any grasp file naming its `hand`,
+    /// `object` folder and `object_scale`) back to DexGraspBench records: a `.jsonl`, or a
+    /// folder of `.npy` dicts.
+    Export(ExportArgs),
+}
+
+#[derive(clap::Args, Debug)]
+struct ImportArgs {
+    /// A `.jsonl` of records (as in ../shared/peer/dexgraspbench-example), a `.npy` grasp dict,
+    /// or a folder searched recursively for `.npy` files.
+    #[arg(long)]
+    from: PathBuf,
+    /// Folder holding the object folders the records name (default: `objects/` beside a
+    /// `.jsonl`; for `.npy` the stored `obj_path` is used as it is).
+    #[arg(long)]
+    objects: Option<PathBuf>,
+    /// The hand's MJCF (the Menagerie Shadow Hand DexGraspBench uses; default:
+    /// `hand/right_hand.xml` beside a `.jsonl`).
+    #[arg(long)]
+    hand: Option<PathBuf>,
+    /// Output folder for the grasp files.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+#[derive(clap::Args, Debug)]
+struct ExportArgs {
+    /// Grasp files to convert.
+    #[arg(long = "grasps", required = true, num_args = 1..)]
+    grasps: Vec<PathBuf>,
+    /// `FILE.jsonl` for one JSONL file, or a folder for one `.npy` per grasp.
+    #[arg(long)]
+    out: PathBuf,
+    /// The hand's MJCF (default: the `hand` the files name).
+    #[arg(long)]
+    hand: Option<PathBuf>,
 }
 
 #[derive(clap::Args, Debug)]
@@ -46,7 +92,135 @@ struct EvalArgs {
 pub fn run(args: Args) -> anyhow::Result<()> {
     match args.command {
         PeerCommand::Eval(a) => eval(a),
+        PeerCommand::Import(a) => import(a),
+        PeerCommand::Export(a) => export(a),
     }
+}
+
+fn menagerie_mapping(hand: &Path) -> anyhow::Result<QposMapping> {
+    let model = odg_hand::HandModel::try_load_menagerie_shadow(hand)
+        .with_context(|| format!("loading the hand {}", hand.display()))?;
+    QposMapping::try_from_hand(&model, "rh_")
+        .with_context(|| format!("mapping the joints of {}", hand.display()))
+}
+
+fn npy_files_below(dir: &Path, out: &mut Vec<PathBuf>) -> anyhow::Result<()> {
+    let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
+        .with_context(|| format!("listing {}", dir.display()))?
+        .map(|e| e.map(|e| e.path()))
+        .collect::<Result<_, _>>()
+        .with_context(|| format!("listing {}", dir.display()))?;
+    entries.sort();
+    for p in entries {
+        if p.is_dir() {
+            npy_files_below(&p, out)?;
+        } else if p.extension().is_some_and(|x| x == "npy") {
+            out.push(p);
+        }
+    }
+    Ok(())
+}
+
+fn import(a: ImportArgs) -> anyhow::Result<()> {
+    let is_jsonl = a.from.extension().is_some_and(|x| x == "jsonl");
+    let beside = a.from.parent().unwrap_or(Path::new("."));
+    let records: Vec<GraspRecord> = if is_jsonl {
+        let objects = a.objects.clone().unwrap_or_else(|| beside.join("objects"));
+        read_jsonl(&a.from)?
+            .iter()
+            .map(|r| r.try_to_record(&objects))
+            .collect::<Result<_, _>>()
+            .with_context(|| format!("reading the records of {}", a.from.display()))?
+    } else {
+        let mut files = Vec::new();
+        if a.from.is_dir() {
+            npy_files_below(&a.from, &mut files)?;
+        } else if a.from.extension().is_some_and(|x| x == "npy") {
+            files.push(a.from.clone());
+        } else {
+            bail!(
+                "--from {}: expected a .jsonl file, a .npy file or a folder of .npy files",
+                a.from.display()
+            );
+        }
+        if files.is_empty() {
+            bail!("--from {}: no .npy files below it", a.from.display());
+        }
+        files
+            .iter()
+            .map(|p| {
+                GraspNpy::try_read(p)?.try_to_record(&p.display().to_string(), a.objects.as_deref())
+            })
+            .collect::<Result<_, _>>()
+            .with_context(|| format!("reading the .npy records below {}", a.from.display()))?
+    };
+    let hand = match &a.hand {
+        Some(h) => h.clone(),
+        None if is_jsonl => beside.join("hand/right_hand.xml"),
+        None => bail!("--hand MJCF is required for .npy input (the Menagerie right_hand.xml)"),
+    };
+    let hand = hand
+        .canonicalize()
+        .with_context(|| format!("--hand {}: no such file", hand.display()))?;
+    let mapping = menagerie_mapping(&hand)?;
+    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    let groups = records_to_grasp_files(&records, &mapping, &hand);
+    for g in &groups {
+        let path = a.out.join(format!("{}.json", g.file_stem));
+        g.file
+            .write(&path)
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
+    println!(
+        "imported {} grasps into {} grasp files in {} (hand {})",
+        records.len(),
+        groups.len(),
+        a.out.display(),
+        hand.display()
+    );
+    Ok(())
+}
+
+fn export(a: ExportArgs) -> anyhow::Result<()> {
+    let mut records = Vec::new();
+    for path in &a.grasps {
+        let (file, parsed) =
+            GraspFile::read(path).with_context(|| format!("reading {}", path.display()))?;
+        let hand = match (&a.hand, &file.hand) {
+            (Some(h), _) => h.clone(),
+            (None, Some(h)) => PathBuf::from(h),
+            (None, None) => bail!(
+                "{}: the file names no `hand`; pass --hand (the Menagerie right_hand.xml)",
+                path.display()
+            ),
+        };
+        let mapping = menagerie_mapping(&hand)?;
+        let stem = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "grasps".into());
+        records.extend(
+            grasp_file_to_records(&file, &parsed, &mapping, &stem)
+                .with_context(|| format!("converting {}", path.display()))?,
+        );
+    }
+    if a.out.extension().is_some_and(|x| x == "jsonl") {
+        let lines: Vec<JsonlRecord> = records
+            .iter()
+            .map(|r| JsonlRecord::from_record(r, None))
+            .collect();
+        write_jsonl(&a.out, &lines).with_context(|| format!("writing {}", a.out.display()))?;
+    } else {
+        std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+        for r in &records {
+            let path = a.out.join(format!("{}.npy", r.id.replace('/', "__")));
+            GraspNpy::from_record(r, &r.obj_path.display().to_string())
+                .write(&path)
+                .with_context(|| format!("writing {}", path.display()))?;
+        }
+    }
+    println!("exported {} grasps to {}", records.len(), a.out.display());
+    Ok(())
 }
 
 fn eval(a: EvalArgs) -> anyhow::Result<()> {

@@ -209,6 +209,14 @@ fn read_grasps(path: &Path) -> Result<(GraspFile, Vec<Result<ParsedGrasp, String
             );
         }
     }
+    if let Some(hand) = &header.hand {
+        bail!(
+            "grasp file {}: its grasps drive the hand {hand:?}, but `sim` simulates the default \
+             gymnasium Shadow Hand; evaluate them with that hand's tools (for DexGraspBench \
+             grasps: `opendexgrasp peer export`, then `peer eval`)",
+            path.display()
+        );
+    }
     if entries.is_empty() {
         bail!("grasp file {}: no grasps", path.display());
     }
@@ -460,6 +468,9 @@ fn demo_grasp(a: DemoGraspArgs) -> Result<()> {
         format: Some(GraspFile::FORMAT.into()),
         object: Some(DEMO_CYLINDER_ID.into()),
         frame: Some("object".into()),
+        hand: None,
+        object_scale: None,
+        world_from_object_xyz_wxyz: None,
         grasps: vec![entry],
     };
     file.write(&a.out)
