@@ -296,3 +296,78 @@ pub fn load_pair_shapes(
         fit_seconds: meta.fit_seconds,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn shapes() -> PairShapes {
+        let layer = |d_in: usize, d_out: usize, k: f32| Dense {
+            d_in,
+            d_out,
+            weight: (0..d_in * d_out).map(|i| k * i as f32 * 1e-3).collect(),
+            bias: (0..d_out).map(|i| -k * i as f32).collect(),
+        };
+        PairShapes {
+            decoder: Decoder {
+                latent_dim: 2,
+                normalisation: Normalisation {
+                    centre_m: [0.01, -0.02, 0.03],
+                    scale_per_m: 7.5,
+                },
+                instance_ids: vec!["can/001".into(), "can/005".into()],
+                codes: vec![vec![0.1, -0.2], vec![0.3, 0.4]],
+                layers: vec![layer(5, 4, 1.0), layer(4, 1, 2.0)],
+                final_loss: 0.0016,
+            },
+            chamfer_m: BTreeMap::from([("can/001".into(), 0.0021), ("can/005".into(), 0.0023)]),
+        }
+    }
+
+    #[test]
+    fn a_saved_decoder_loads_back_equal_and_only_for_the_same_training() {
+        let dir = tempfile::tempdir().unwrap();
+        let s = shapes();
+        let config = TransferConfig::default();
+        let from = TrainedFrom::new(&s.decoder.instance_ids, &config, 7);
+        save_pair_shapes(dir.path(), "can__small", &s, &from, 12.5).unwrap();
+        match load_pair_shapes(dir.path(), "can__small", &from).unwrap() {
+            CachedShapes::Reused {
+                shapes,
+                fit_seconds,
+            } => {
+                assert_eq!(shapes.decoder, s.decoder);
+                assert_eq!(shapes.chamfer_m, s.chamfer_m);
+                assert_eq!(fit_seconds, 12.5);
+                let p = odg_core::math::Point3::new(0.01, 0.0, 0.02);
+                assert_eq!(
+                    shapes.decoder.evaluate(&[0.1, -0.2], &p),
+                    s.decoder.evaluate(&[0.1, -0.2], &p)
+                );
+            }
+            other => panic!("expected the saved decoder, got {other:?}"),
+        }
+        assert!(matches!(
+            load_pair_shapes(dir.path(), "mug__small", &from).unwrap(),
+            CachedShapes::Absent
+        ));
+        let other_seed = TrainedFrom::new(&s.decoder.instance_ids, &config, 8);
+        match load_pair_shapes(dir.path(), "can__small", &other_seed).unwrap() {
+            CachedShapes::Stale(why) => assert!(why.contains("another seed"), "{why}"),
+            other => panic!("expected stale, got {other:?}"),
+        }
+        let mut steps = config.clone();
+        steps.deepsdf.steps += 1;
+        let other_cfg = TrainedFrom::new(&s.decoder.instance_ids, &steps, 7);
+        assert!(matches!(
+            load_pair_shapes(dir.path(), "can__small", &other_cfg).unwrap(),
+            CachedShapes::Stale(_)
+        ));
+        // A damaged tensor file is an error naming it, not a silent retrain.
+        std::fs::write(dir.path().join("can__small.safetensors"), b"garbage").unwrap();
+        let e = load_pair_shapes(dir.path(), "can__small", &from)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("can__small.safetensors"), "{e}");
+    }
+}
