@@ -28,7 +28,7 @@ fn serve_refuses_a_missing_checkpoint_a_remote_address_and_a_bad_timeout() {
         err.contains("0.0.0.0:0") && err.contains("--allow-remote"),
         "{err}"
     );
-    let (ok, err) = serve(&["--model", "/nonexistent/ckpt", "--timeout-s", "-1"]);
+    let (ok, err) = serve(&["--model", "/nonexistent/ckpt", "--timeout-s=-1"]);
     assert!(!ok);
     assert!(err.contains("--timeout-s"), "{err}");
     let (ok, err) = serve(&["--addr", "not-an-address"]);
