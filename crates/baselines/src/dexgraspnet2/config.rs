@@ -43,7 +43,7 @@ pub struct Dgn2Config {
     pub loss: Dgn2LossConfig,
 }
 
-/// The DDPM wrist-pose generator (ε-prediction, cosine noise schedule, DDIM sampling).
+/// The DDPM wrist-pose generator (x₀-prediction, cosine noise schedule, DDIM sampling).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DiffusionConfig {
@@ -379,10 +379,18 @@ mod tests {
         let mut c = Dgn2Config::tiny_for_tests();
         c.diffusion.sample_steps = 500;
         let e = c.validate().unwrap_err().to_string();
-        assert!(e.contains("diffusion.sample_steps") && e.contains("500"), "{e}");
+        assert!(
+            e.contains("diffusion.sample_steps") && e.contains("500"),
+            "{e}"
+        );
         let mut c = Dgn2Config::tiny_for_tests();
         c.seed_candidates = 0;
-        assert!(c.validate().unwrap_err().to_string().contains("seed_candidates"));
+        assert!(
+            c.validate()
+                .unwrap_err()
+                .to_string()
+                .contains("seed_candidates")
+        );
         let mut t = Dgn2TrainConfig::default();
         t.lr_heads = f64::NAN;
         assert!(t.validate().unwrap_err().to_string().contains("lr_heads"));

@@ -63,7 +63,8 @@ impl Dgn2Example {
                 format!("label {i} is {}, expected [0, 1]", self.contact[i]),
             ));
         }
-        odg_train::batch::check_instruction(&self.instruction).map_err(|r| bad("instruction", r))?;
+        odg_train::batch::check_instruction(&self.instruction)
+            .map_err(|r| bad("instruction", r))?;
         if let Some(i) = self.grasp.to_vec().iter().position(|v| !v.is_finite()) {
             return Err(bad("grasp", format!("value {i} is not finite")));
         }
@@ -90,8 +91,7 @@ pub fn examples_from_dataset(dataset: &Dataset, split: &str) -> Result<Vec<Dgn2E
         let colours: Vec<[f32; 3]> = match pool.asset(&o.object_id) {
             Ok(asset)
                 if o.part_names.len() <= asset.parts.len()
-                    && o
-                        .part_names
+                    && o.part_names
                         .iter()
                         .zip(&asset.parts)
                         .all(|(a, b)| *a == b.name) =>
@@ -99,8 +99,15 @@ pub fn examples_from_dataset(dataset: &Dataset, split: &str) -> Result<Vec<Dgn2E
                 o.part_ids
                     .iter()
                     .map(|&p| {
-                        let c = asset.parts.get(p as usize).map_or([128; 3], |p| p.colour_rgb);
-                        [c[0] as f32 / 255.0, c[1] as f32 / 255.0, c[2] as f32 / 255.0]
+                        let c = asset
+                            .parts
+                            .get(p as usize)
+                            .map_or([128; 3], |p| p.colour_rgb);
+                        [
+                            c[0] as f32 / 255.0,
+                            c[1] as f32 / 255.0,
+                            c[2] as f32 / 255.0,
+                        ]
                     })
                     .collect()
             }
@@ -126,7 +133,11 @@ pub fn examples_from_dataset(dataset: &Dataset, split: &str) -> Result<Vec<Dgn2E
         };
         if row.affordance.len() * 6 != points.len() {
             return Err(Dgn2Error::BadInput {
-                what: format!("{} row {r} ({}) affordance", dataset.dir.display(), row.object_id),
+                what: format!(
+                    "{} row {r} ({}) affordance",
+                    dataset.dir.display(),
+                    row.object_id
+                ),
                 reason: format!(
                     "{} labels for {} object points",
                     row.affordance.len(),
@@ -197,8 +208,16 @@ impl SentenceEncoder {
         if !self.cache.contains_key(text) {
             let (states, valid) = self.encoder.encode(&[text], &self.device);
             let [_, t, h] = states.dims();
-            let s: Vec<f32> = states.into_data().convert::<f32>().try_to_vec().expect("f32");
-            let v: Vec<f32> = valid.into_data().convert::<f32>().try_to_vec().expect("f32");
+            let s: Vec<f32> = states
+                .into_data()
+                .convert::<f32>()
+                .try_to_vec()
+                .expect("f32");
+            let v: Vec<f32> = valid
+                .into_data()
+                .convert::<f32>()
+                .try_to_vec()
+                .expect("f32");
             let mut mean = vec![0f32; h];
             let count: f32 = v.iter().sum::<f32>().max(1e-9);
             for k in 0..t {
@@ -220,6 +239,9 @@ impl SentenceEncoder {
         for t in texts {
             v.extend_from_slice(self.embed(t));
         }
-        Tensor::from_data(TensorData::new(v, [texts.len(), TEXT_EMBEDDING_DIM]), device)
+        Tensor::from_data(
+            TensorData::new(v, [texts.len(), TEXT_EMBEDDING_DIM]),
+            device,
+        )
     }
 }

@@ -1,5 +1,6 @@
 //! The diffusion wrist-pose generator: a DDPM over the normalised 9-D wrist pose (translation
-//! relative to the seed point + 6D rotation) with ε-prediction, a cosine noise schedule
+//! relative to the seed point + 6D rotation) with x₀-prediction (the denoiser outputs the clean
+//! pose; ε-prediction amplified its errors by 1/√ᾱ at the noisiest steps), a cosine noise schedule
 //! (Nichol & Dhariwal 2021), an MLP denoiser FiLM-conditioned on the seed feature and the time
 //! embedding, and deterministic DDIM sampling (η = 0) from seeded Gaussian noise.
 //!
@@ -83,8 +84,8 @@ pub struct DenoiserBlock {
     fc2: Linear,
 }
 
-/// ε̂(x_k, k, c): the noise in a normalised pose `[B, 9]` given the step embedding and the seed
-/// condition `[B, D]`.
+/// x̂₀(x_k, k, c): the clean normalised pose `[B, 9]` predicted from the noised one, the step
+/// embedding and the seed condition `[B, D]`.
 #[derive(Module, Debug)]
 pub struct PoseDenoiser {
     input: Linear,
@@ -112,7 +113,7 @@ impl PoseDenoiser {
         }
     }
 
-    /// `x` `[B, 9]` (noised, normalised), `steps` (one `k` per row), `cond` `[B, D]` → ε̂ `[B, 9]`.
+    /// `x` `[B, 9]` (noised, normalised), `steps` (one `k` per row), `cond` `[B, D]` → x̂₀ `[B, 9]`.
     pub fn forward(&self, x: Tensor<2>, steps: &[f64], cond: Tensor<2>) -> Tensor<2> {
         let device = x.device();
         let temb = time_embedding(steps, self.time_embedding_dim, &device);
@@ -147,8 +148,8 @@ pub fn draw_noise(schedule: &NoiseSchedule, b: usize, rng: &mut ChaCha8Rng) -> N
     NoiseDraw { steps, noise }
 }
 
-/// The ε-prediction loss: mean over batch and the 9 dimensions of `‖ε̂(x_k, k, c) − ε‖²`, with
-/// `x0` `[B, 9]` the normalised target poses.
+/// The denoising loss: mean over batch and the 9 dimensions of `‖x̂₀(x_k, k, c) − x₀‖²`, with
+/// `x0` `[B, 9]` the normalised target poses and `x_k` noised by `draw`.
 pub fn diffusion_loss(
     denoiser: &PoseDenoiser,
     schedule: &NoiseSchedule,
@@ -169,10 +170,10 @@ pub fn diffusion_loss(
     let sa = Tensor::<2>::from_data(TensorData::new(sa, [b, 1]), &device);
     let sb = Tensor::<2>::from_data(TensorData::new(sb, [b, 1]), &device);
     let eps = Tensor::<2>::from_data(TensorData::new(draw.noise.clone(), [b, d]), &device);
-    let xk = x0 * sa + eps.clone() * sb;
+    let xk = x0.clone() * sa + eps * sb;
     let ks: Vec<f64> = draw.steps.iter().map(|&k| k as f64).collect();
     let pred = denoiser.forward(xk, &ks, cond);
-    (pred - eps).powi_scalar(2).mean()
+    (pred - x0).powi_scalar(2).mean()
 }
 
 /// Deterministic DDIM (η = 0): from `x_T = ε` (`[B × 9]` initial noise, row-major) to the
@@ -193,11 +194,10 @@ pub fn ddim_sample(
     for (i, &k) in ks.iter().enumerate() {
         let a = schedule.alpha_bar[k];
         let a_prev = ks.get(i + 1).map_or(1.0, |&kp| schedule.alpha_bar[kp]);
-        let eps = denoiser.forward(x.clone(), &vec![k as f64; b], cond.clone());
-        x0 = (x.clone() - eps.mul_scalar((1.0 - a).sqrt()))
-            .div_scalar(a.sqrt())
+        x0 = denoiser
+            .forward(x.clone(), &vec![k as f64; b], cond.clone())
             .clamp(-x0_clip, x0_clip);
-        // ε consistent with the clipped x̂_0 keeps the step on the DDIM trajectory (k >= 1, so ᾱ < 1).
+        // The ε implied by x̂_0 (k >= 1, so ᾱ < 1).
         let eps = (x - x0.clone().mul_scalar(a.sqrt())).div_scalar((1.0 - a).sqrt());
         x = x0.clone().mul_scalar(a_prev.sqrt()) + eps.mul_scalar((1.0 - a_prev).sqrt());
     }

@@ -33,7 +33,12 @@ impl JointMlp {
 
     /// `cond` `[B, D]`, `pose` `[B, 9]` (normalised) → joints `[B, 22]` in radians, each inside
     /// `limits_rad[j] = (lo, hi)`.
-    pub fn forward(&self, cond: Tensor<2>, pose: Tensor<2>, limits_rad: &[(f64, f64)]) -> Tensor<2> {
+    pub fn forward(
+        &self,
+        cond: Tensor<2>,
+        pose: Tensor<2>,
+        limits_rad: &[(f64, f64)],
+    ) -> Tensor<2> {
         let device = cond.device();
         let mut x = Tensor::cat(vec![cond, pose], 1);
         for l in &self.hidden {

@@ -74,7 +74,12 @@ impl Dgn2Model {
     ///
     /// Errors: [`Dgn2Error::BadInput`] naming `points` or `text` for a wrong shape, too few
     /// points for the backbone, or a non-finite coordinate.
-    pub fn encode(&self, config: &Dgn2Config, points: Tensor<3>, text: Tensor<2>) -> Result<Encoded> {
+    pub fn encode(
+        &self,
+        config: &Dgn2Config,
+        points: Tensor<3>,
+        text: Tensor<2>,
+    ) -> Result<Encoded> {
         let [b, n, c] = points.dims();
         let min_points = config.backbone.stage1.num_centres;
         if c != 6 || n < min_points || b == 0 {
@@ -124,7 +129,12 @@ impl Dgn2Model {
 
     /// The seed condition `[B·S, D]` of `seeds` (per example `S` point indices, row-major
     /// `B × S`) from the fused features `[B, N, F]`.
-    pub fn seed_condition(&self, fused: Tensor<3>, seeds: &[usize], per_example: usize) -> Tensor<2> {
+    pub fn seed_condition(
+        &self,
+        fused: Tensor<3>,
+        seeds: &[usize],
+        per_example: usize,
+    ) -> Tensor<2> {
         let [b, _, f] = fused.dims();
         let gathered = gather_points(fused, seeds, per_example).reshape([b * per_example, f]);
         silu(self.dit.seed_proj.forward(gathered))

@@ -124,7 +124,11 @@ impl Dgn2Sampler {
             .joints
             .forward(cond, x0.clone(), &self.meta.joint_limits_rad);
         let poses: Vec<f32> = x0.into_data().convert::<f32>().try_to_vec().expect("f32");
-        let joints: Vec<f32> = joints.into_data().convert::<f32>().try_to_vec().expect("f32");
+        let joints: Vec<f32> = joints
+            .into_data()
+            .convert::<f32>()
+            .try_to_vec()
+            .expect("f32");
         let mut actions = Vec::with_capacity(n);
         for i in 0..n {
             let norm: Vec<f64> = poses[i * POSE_DIM..(i + 1) * POSE_DIM]
@@ -199,8 +203,9 @@ impl GraspSource for Dgn2Source {
             .as_ref()
             .is_none_or(|(id, _)| id != &sample.object_id)
         {
-            let obj = odg_infer::ObjectInput::from_pool(&sample.object_id, self.sampler.num_points())
-                .map_err(|e| e.to_string())?;
+            let obj =
+                odg_infer::ObjectInput::from_pool(&sample.object_id, self.sampler.num_points())
+                    .map_err(|e| e.to_string())?;
             self.cached = Some((sample.object_id.clone(), obj.points));
         }
         let (_, points) = self.cached.as_ref().expect("filled above");

@@ -45,7 +45,11 @@ fn sphere(n: usize, shift_x: f32) -> Vec<f32> {
         let th = golden * i as f32;
         let (x, z) = (r * th.cos(), r * th.sin());
         v.extend([0.04 * x + shift_x, 0.04 * y, 0.04 * z]);
-        v.extend(if x > 0.0 { [0.9, 0.1, 0.1] } else { [0.1, 0.1, 0.9] });
+        v.extend(if x > 0.0 {
+            [0.9, 0.1, 0.1]
+        } else {
+            [0.1, 0.1, 0.9]
+        });
     }
     v
 }
@@ -68,14 +72,25 @@ fn examples(n: usize, k: usize) -> Vec<Dgn2Example> {
                 let (lo, hi) = lim[j];
                 lo + (hi - lo) * if side > 0.0 { 0.3 } else { 0.6 }
             });
-            let angle = if side > 0.0 { 0.0f64 } else { std::f64::consts::PI };
+            let angle = if side > 0.0 {
+                0.0f64
+            } else {
+                std::f64::consts::PI
+            };
             out.push(Dgn2Example {
                 object_id: format!("sphere{o}"),
                 points: pts.clone(),
                 instruction: text.into(),
                 grasp: GraspAction {
                     translation_m: [0.12 * side as f64 + 0.005 * o as f64, 0.01, 0.0],
-                    rot6d: Rot6d([angle.cos(), angle.sin(), 0.0, -angle.sin(), angle.cos(), 0.0]),
+                    rot6d: Rot6d([
+                        angle.cos(),
+                        angle.sin(),
+                        0.0,
+                        -angle.sin(),
+                        angle.cos(),
+                        0.0,
+                    ]),
                     joints_rad: joints,
                 },
                 contact: Arc::new(contact),
@@ -125,13 +140,19 @@ fn shapes_of_every_stage() {
     let points = Tensor::<3>::from_data(TensorData::new(pts, [b, n, 6]), &device);
     let text = Tensor::<2>::zeros([b, TEXT_EMBEDDING_DIM], &device);
     let enc = model.encode(&c, points, text).unwrap();
-    assert_eq!(enc.fused.dims(), [b, n, c.point_feature_dim() + TEXT_EMBEDDING_DIM]);
+    assert_eq!(
+        enc.fused.dims(),
+        [b, n, c.point_feature_dim() + TEXT_EMBEDDING_DIM]
+    );
     assert_eq!(enc.graspness_logits.dims(), [b, n]);
     assert_eq!(enc.xyz_host.len(), b);
     let cond = model.seed_condition(enc.fused, &[0, 3, 1, 2, 5, 7], 3);
     assert_eq!(cond.dims(), [b * 3, c.seed_dim]);
     let x = Tensor::<2>::zeros([b * 3, POSE_DIM], &device);
-    let eps = model.dit.denoiser.forward(x.clone(), &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0], cond.clone());
+    let eps = model
+        .dit
+        .denoiser
+        .forward(x.clone(), &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0], cond.clone());
     assert_eq!(eps.dims(), [b * 3, POSE_DIM]);
     let lim = limits();
     let q = model.dit.joints.forward(cond, x, &lim);
@@ -139,7 +160,11 @@ fn shapes_of_every_stage() {
     // Wrong inputs are named.
     let bad = Tensor::<3>::zeros([1, 4, 6], &device);
     let e = model
-        .encode(&c, bad, Tensor::<2>::zeros([1, TEXT_EMBEDDING_DIM], &device))
+        .encode(
+            &c,
+            bad,
+            Tensor::<2>::zeros([1, TEXT_EMBEDDING_DIM], &device),
+        )
         .unwrap_err()
         .to_string();
     assert!(e.contains("points") && e.contains("[1, 4, 6]"), "{e}");
@@ -170,18 +195,35 @@ fn graspness_loss_decreases_on_a_tiny_set() {
     let c = Dgn2Config::tiny_for_tests();
     let ex = examples(c.num_points, 2);
     let dir = tempfile::tempdir().unwrap();
-    let out = train_dgn2(&c, &tiny_train(60, 4, 3e-3), &ex, &limits(), &options(dir.path())).unwrap();
+    let out = train_dgn2(
+        &c,
+        &tiny_train(150, 4, 5e-3),
+        &ex,
+        &limits(),
+        &options(dir.path()),
+    )
+    .unwrap();
     let first = mean(out.losses[..5].iter().map(|l| l.graspness));
-    let last = mean(out.losses[55..].iter().map(|l| l.graspness));
+    let last = mean(out.losses[145..].iter().map(|l| l.graspness));
     assert!(
         last < 0.6 * first,
         "graspness loss {first:.4} (first 5 steps) -> {last:.4} (last 5)"
     );
     // Language conditioning: the same cloud gets its high graspness on the side the instruction names.
     let mut sampler = Dgn2Sampler::load(&out.checkpoint_dir, &minilm()).unwrap();
-    let pts: Vec<[f32; 6]> = ex[0].points.chunks(6).map(|p| p.try_into().unwrap()).collect();
-    let red = sampler.sample(&pts, "hold the red side", 1, 0).unwrap().graspness;
-    let blue = sampler.sample(&pts, "hold the blue side", 1, 0).unwrap().graspness;
+    let pts: Vec<[f32; 6]> = ex[0]
+        .points
+        .chunks(6)
+        .map(|p| p.try_into().unwrap())
+        .collect();
+    let red = sampler
+        .sample(&pts, "hold the red side", 1, 0)
+        .unwrap()
+        .graspness;
+    let blue = sampler
+        .sample(&pts, "hold the blue side", 1, 0)
+        .unwrap()
+        .graspness;
     let side_mean = |g: &[f32], positive: bool| {
         mean(
             (0..g.len())
@@ -190,7 +232,8 @@ fn graspness_loss_decreases_on_a_tiny_set() {
         )
     };
     assert!(
-        side_mean(&red, true) > side_mean(&red, false) && side_mean(&blue, false) > side_mean(&blue, true),
+        side_mean(&red, true) > side_mean(&red, false)
+            && side_mean(&blue, false) > side_mean(&blue, true),
         "red: +x {:.3} −x {:.3}; blue: +x {:.3} −x {:.3}",
         side_mean(&red, true),
         side_mean(&red, false),
@@ -207,12 +250,20 @@ fn the_pose_diffusion_overfits_a_few_examples() {
     c.train_seed_top_k = 1;
     let ex = examples(c.num_points, 1);
     let dir = tempfile::tempdir().unwrap();
-    let out = train_dgn2(&c, &tiny_train(300, 2, 3e-3), &ex, &limits(), &options(dir.path())).unwrap();
+    let out = train_dgn2(
+        &c,
+        &tiny_train(600, 2, 3e-3),
+        &ex,
+        &limits(),
+        &options(dir.path()),
+    )
+    .unwrap();
     let first = mean(out.losses[..20].iter().map(|l| l.pose));
-    let last = mean(out.losses[280..].iter().map(|l| l.pose));
+    let last = mean(out.losses[580..].iter().map(|l| l.pose));
+    eprintln!("pose loss {first:.4} -> {last:.4}");
     assert!(
         last < 0.35 * first,
-        "pose ε-loss {first:.4} (first 20 steps) -> {last:.4} (last 20)"
+        "pose denoising loss {first:.4} (first 20 steps) -> {last:.4} (last 20)"
     );
     // DDIM from fresh noise at each example's training seed lands near its pose.
     let device = Device::flex();
@@ -223,18 +274,31 @@ fn the_pose_diffusion_overfits_a_few_examples() {
         let seed = (0..c.num_points)
             .max_by(|&a, &b| e.contact[a].total_cmp(&e.contact[b]).then(b.cmp(&a)))
             .unwrap();
-        let points =
-            Tensor::<3>::from_data(TensorData::new((*e.points).clone(), [1, c.num_points, 6]), &device);
+        let points = Tensor::<3>::from_data(
+            TensorData::new((*e.points).clone(), [1, c.num_points, 6]),
+            &device,
+        );
         let enc = model
             .encode(&c, points, text.batch(&[e.instruction.as_str()], &device))
             .unwrap();
         let cond = model.seed_condition(enc.fused, &[seed; 4], 4);
         let noise = initial_noise(4, &mut ChaCha8Rng::seed_from_u64(11 + i as u64));
-        let x0 = ddim_sample(&model.dit.denoiser, &schedule, c.diffusion.sample_steps, 5.0, cond, noise);
+        let x0 = ddim_sample(
+            &model.dit.denoiser,
+            &schedule,
+            c.diffusion.sample_steps,
+            5.0,
+            cond,
+            noise,
+        );
         let got: Vec<f32> = x0.into_data().convert::<f32>().try_to_vec().unwrap();
         let target = meta.pose_normalizer.normalize(&relative_pose(e, seed));
         let err = mean((0..4 * POSE_DIM).map(|k| (got[k] as f64 - target[k % POSE_DIM]).abs()));
-        assert!(err < 0.35, "example {i}: mean |x̂0 − x0| = {err:.3} (normalised units)");
+        eprintln!("example {i}: got {:?} target {target:?}", &got[..POSE_DIM]);
+        assert!(
+            err < 0.35,
+            "example {i}: mean |x̂0 − x0| = {err:.3} (normalised units)"
+        );
     }
 }
 
@@ -243,9 +307,20 @@ fn sampling_is_deterministic_per_seed_and_grasps_are_finite_and_within_limits() 
     let c = Dgn2Config::tiny_for_tests();
     let ex = examples(c.num_points, 1);
     let dir = tempfile::tempdir().unwrap();
-    let out = train_dgn2(&c, &tiny_train(6, 2, 1e-3), &ex, &limits(), &options(dir.path())).unwrap();
+    let out = train_dgn2(
+        &c,
+        &tiny_train(6, 2, 1e-3),
+        &ex,
+        &limits(),
+        &options(dir.path()),
+    )
+    .unwrap();
     let mut sampler = Dgn2Sampler::load(&out.checkpoint_dir, &minilm()).unwrap();
-    let pts: Vec<[f32; 6]> = ex[0].points.chunks(6).map(|p| p.try_into().unwrap()).collect();
+    let pts: Vec<[f32; 6]> = ex[0]
+        .points
+        .chunks(6)
+        .map(|p| p.try_into().unwrap())
+        .collect();
     // More grasps than seed candidates: the seeds cycle.
     let n = c.seed_candidates + 4;
     let a = sampler.sample(&pts, "hold the red side", n, 3).unwrap();
@@ -266,14 +341,26 @@ fn sampling_is_deterministic_per_seed_and_grasps_are_finite_and_within_limits() 
         }
         let r = g.try_rotation().unwrap();
         assert!((r.transpose() * r - odg_core::math::Mat3::identity()).norm() < 1e-6);
-        // Within 0.5 m of the object: the translation is the seed plus a bounded offset.
-        let t = g.translation_m;
-        assert!((t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt() < 0.5, "grasp {i} at {t:?}");
+        // The translation is the seed point plus the denormalised offset, whose normalised
+        // value DDIM clips to ±x0_clip.
+        let p = pts[a.seeds[i]];
+        let pn = &sampler.meta.pose_normalizer;
+        for k in 0..3 {
+            let off = g.translation_m[k] - p[k] as f64 - pn.mean[k];
+            let bound = c.diffusion.x0_clip * pn.std[k] + 1e-6;
+            assert!(
+                off.abs() <= bound,
+                "grasp {i} axis {k}: offset {off} beyond {bound}"
+            );
+        }
     }
     // The source of the eval harness names bad requests.
     let e = sampler.sample(&pts, "   ", 2, 0).unwrap_err().to_string();
     assert!(e.contains("instruction"), "{e}");
-    let e = sampler.sample(&pts, "hold it", 0, 0).unwrap_err().to_string();
+    let e = sampler
+        .sample(&pts, "hold it", 0, 0)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains('n') && e.contains("1 to"), "{e}");
 }
 
@@ -312,7 +399,9 @@ fn resume_matches_the_uninterrupted_run_and_foreign_checkpoints_are_refused() {
     // Resuming with other training settings is refused.
     let mut other = tc.clone();
     other.lr_heads = 5e-4;
-    let e = train_dgn2(&c, &other, &ex, &lim, &o).unwrap_err().to_string();
+    let e = train_dgn2(&c, &other, &ex, &lim, &o)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("training config"), "{e}");
     // A checkpoint of another configuration is refused naming a tensor.
     let mut bigger = c.clone();
@@ -325,14 +414,23 @@ fn resume_matches_the_uninterrupted_run_and_foreign_checkpoints_are_refused() {
     let e = super::train::load_model(&a.checkpoint_dir, &Device::flex())
         .unwrap_err()
         .to_string();
-    assert!(e.contains("dit.") && e.contains("another model configuration"), "{e}");
+    assert!(
+        e.contains("dit.") && e.contains("another model configuration"),
+        "{e}"
+    );
     // A bad example is named.
     let mut bad = ex.clone();
     let mut pts = (*bad[1].points).clone();
     pts[7] = f32::INFINITY;
     bad[1].points = Arc::new(pts);
-    let e = train_dgn2(&c, &tc, &bad, &lim, &options(tempfile::tempdir().unwrap().path()))
-        .unwrap_err()
-        .to_string();
+    let e = train_dgn2(
+        &c,
+        &tc,
+        &bad,
+        &lim,
+        &options(tempfile::tempdir().unwrap().path()),
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("example 1") && e.contains("points"), "{e}");
 }

@@ -9,7 +9,7 @@
 //! | `train_state.json` | [`Dgn2TrainState`]: step, per-parameter update counts, training config, data fingerprint |
 //!
 //! `L = w_g L_graspness + w_p L_pose + w_q L_joints`: the project's affordance loss (focal +
-//! Dice) between the graspness logits and the grasp's contact labels; the DDPM noise MSE of the
+//! Dice) between the graspness logits and the grasp's contact labels; the DDPM denoising MSE (x₀) of the
 //! wrist pose at the example's seed; the joint MSE (each joint over its range) of the joint MLP
 //! fed the ground-truth wrist pose (teacher forcing, as in DexGraspNet 2.0).
 //!
@@ -103,7 +103,7 @@ pub struct Dgn2Losses {
     pub total: f64,
     /// Focal + Dice graspness loss.
     pub graspness: f64,
-    /// DDPM ε-MSE of the wrist pose.
+    /// DDPM denoising MSE (x₀-prediction) of the wrist pose.
     pub pose: f64,
     /// Joint MSE over the joint ranges.
     pub joints: f64,
@@ -248,8 +248,14 @@ pub fn batch_loss(
     let c = &meta.config;
     let b = batch.len();
     let n = c.num_points;
-    let points: Vec<f32> = batch.iter().flat_map(|e| e.points.iter().copied()).collect();
-    let labels: Vec<f32> = batch.iter().flat_map(|e| e.contact.iter().copied()).collect();
+    let points: Vec<f32> = batch
+        .iter()
+        .flat_map(|e| e.points.iter().copied())
+        .collect();
+    let labels: Vec<f32> = batch
+        .iter()
+        .flat_map(|e| e.contact.iter().copied())
+        .collect();
     let seeds: Vec<usize> = batch
         .iter()
         .map(|e| training_seed(e, c.train_seed_top_k, rng))
@@ -279,7 +285,13 @@ pub fn batch_loss(
     );
     let cond = model.seed_condition(enc.fused, &seeds, 1);
     let x0 = Tensor::<2>::from_data(TensorData::new(poses, [b, POSE_DIM]), device);
-    let l_pose = diffusion_loss(&model.dit.denoiser, schedule, x0.clone(), cond.clone(), &draw);
+    let l_pose = diffusion_loss(
+        &model.dit.denoiser,
+        schedule,
+        x0.clone(),
+        cond.clone(),
+        &draw,
+    );
     let q_hat = model.dit.joints.forward(cond, x0, &meta.joint_limits_rad);
     let q = Tensor::<2>::from_data(TensorData::new(joints, [b, NUM_JOINTS]), device);
     let (_, range) = super::joints::limit_tensors(&meta.joint_limits_rad, device);
@@ -288,7 +300,11 @@ pub fn batch_loss(
         + l_pose.clone().mul_scalar(c.loss.pose)
         + l_joints.clone().mul_scalar(c.loss.joints);
     let scalar = |t: &Tensor<1>| -> f64 {
-        t.clone().into_data().convert::<f64>().try_to_vec::<f64>().expect("f64")[0]
+        t.clone()
+            .into_data()
+            .convert::<f64>()
+            .try_to_vec::<f64>()
+            .expect("f64")[0]
     };
     let losses = Dgn2Losses {
         total: scalar(&total),
@@ -337,7 +353,9 @@ pub fn load_model(dir: &Path, device: &Device) -> Result<(Dgn2Meta, Dgn2Model)> 
     let path = dir.join(META_FILE);
     let text = std::fs::read_to_string(&path).map_err(|e| Dgn2Error::Checkpoint {
         path: path.clone(),
-        reason: format!("cannot read ({e}): pass a folder written by `baseline train --method dgn2`"),
+        reason: format!(
+            "cannot read ({e}): pass a folder written by `baseline train --method dgn2`"
+        ),
     })?;
     let meta: Dgn2Meta = serde_json::from_str(&text).map_err(|e| Dgn2Error::Checkpoint {
         path: path.clone(),
@@ -401,18 +419,27 @@ fn save_training(
     save_safetensors(&dir.join(OPTIMIZER_FILE), &moments, None)?;
     let path = dir.join(STATE_FILE);
     let tmp = path.with_extension("json.tmp");
-    std::fs::write(&tmp, serde_json::to_string_pretty(state).expect("state serialises"))
-        .map_err(Dgn2Error::io(&tmp))?;
+    std::fs::write(
+        &tmp,
+        serde_json::to_string_pretty(state).expect("state serialises"),
+    )
+    .map_err(Dgn2Error::io(&tmp))?;
     std::fs::rename(&tmp, &path).map_err(Dgn2Error::io(&path))
 }
 
-fn load_optimizer(dir: &Path, state: &Dgn2TrainState, tc: &Dgn2TrainConfig) -> Result<GroupedAdamW> {
+fn load_optimizer(
+    dir: &Path,
+    state: &Dgn2TrainState,
+    tc: &Dgn2TrainConfig,
+) -> Result<GroupedAdamW> {
     let path = dir.join(OPTIMIZER_FILE);
     let moments = load_safetensors(&path)?;
     let mut opt = GroupedAdamW::new(tc.adamw);
     for (k, &t) in &state.param_steps {
-        let (Some(m), Some(v)) = (moments.get(&format!("m.{k}")), moments.get(&format!("v.{k}")))
-        else {
+        let (Some(m), Some(v)) = (
+            moments.get(&format!("m.{k}")),
+            moments.get(&format!("v.{k}")),
+        ) else {
             return Err(Dgn2Error::Checkpoint {
                 path,
                 reason: format!("no AdamW moments for {k}"),
@@ -451,7 +478,9 @@ pub fn train_dgn2(
         });
     }
     if joint_limits_rad.len() != NUM_JOINTS
-        || joint_limits_rad.iter().any(|(lo, hi)| !(lo.is_finite() && hi.is_finite() && lo <= hi))
+        || joint_limits_rad
+            .iter()
+            .any(|(lo, hi)| !(lo.is_finite() && hi.is_finite() && lo <= hi))
     {
         return Err(Dgn2Error::BadInput {
             what: "joint_limits_rad".into(),
@@ -480,10 +509,14 @@ pub fn train_dgn2(
             reason: reason.into(),
         };
         if meta.config != *config {
-            return Err(mismatch("the checkpoint's model config differs from the requested one"));
+            return Err(mismatch(
+                "the checkpoint's model config differs from the requested one",
+            ));
         }
         if state.train_config != *tc {
-            return Err(mismatch("the checkpoint's training config differs from the requested one"));
+            return Err(mismatch(
+                "the checkpoint's training config differs from the requested one",
+            ));
         }
         if state.data_fingerprint != fp {
             return Err(mismatch("the checkpoint was trained on other data"));
@@ -530,14 +563,20 @@ pub fn train_dgn2(
         bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
     }
     bar.set_style(
-        indicatif::ProgressStyle::with_template("dgn2 {bar:30} {pos}/{len} steps  {msg}  eta {eta}")
-            .expect("static template"),
+        indicatif::ProgressStyle::with_template(
+            "dgn2 {bar:30} {pos}/{len} steps  {msg}  eta {eta}",
+        )
+        .expect("static template"),
     );
     bar.set_position(step);
     let save = |model: &Dgn2Model, optimizer: &GroupedAdamW, step: u64| -> Result<()> {
         let state = Dgn2TrainState {
             step,
-            param_steps: optimizer.state.iter().map(|(k, s)| (k.clone(), s.t)).collect(),
+            param_steps: optimizer
+                .state
+                .iter()
+                .map(|(k, s)| (k.clone(), s.t))
+                .collect(),
             train_config: tc.clone(),
             data_fingerprint: fp.clone(),
         };
@@ -552,8 +591,9 @@ pub fn train_dgn2(
         let idx = batch_indices(tc.seed, step, tc.batch_size, examples.len());
         let picked: Vec<&Dgn2Example> = idx.iter().map(|&i| &examples[i]).collect();
         let mut rng = ChaCha8Rng::seed_from_u64(mix(tc.seed, step, 3));
-        let (total, values) =
-            batch_loss(&model, &meta, &schedule, &picked, &mut text, &mut rng, &device)?;
+        let (total, values) = batch_loss(
+            &model, &meta, &schedule, &picked, &mut text, &mut rng, &device,
+        )?;
         let grads = GradientsParams::from_grads(total.backward(), &model);
         let factor = lr_schedule.factor(step);
         let (m, stats) = optimizer.step(
@@ -576,8 +616,12 @@ pub fn train_dgn2(
             clip_scale: stats.clip_scale,
             seconds: started.elapsed().as_secs_f64(),
         };
-        writeln!(metrics, "{}", serde_json::to_string(&line).expect("metrics serialise"))
-            .map_err(Dgn2Error::io(&metrics_path))?;
+        writeln!(
+            metrics,
+            "{}",
+            serde_json::to_string(&line).expect("metrics serialise")
+        )
+        .map_err(Dgn2Error::io(&metrics_path))?;
         bar.set_position(step);
         bar.set_message(format!(
             "loss {:.4} (grasp {:.3} pose {:.3} joints {:.4})",
