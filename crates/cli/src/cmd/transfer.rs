@@ -180,6 +180,8 @@ pub fn run(args: Args) -> Result<()> {
             args.max_targets,
         )
         .with_context(|| format!("transferring the demonstrations of {object}"))?;
+        // After every pair, so a long run's totals are readable while it goes on.
+        write_manifest(&out, &config)?;
         let worst = r.chamfer_m.values().fold(0.0f64, |m, v| m.max(*v));
         println!(
             "{}: {} demos → {} targets, {}/{} transfers kept, DeepSDF Chamfer ≤ {:.2} mm ({}), {:.0} s",
