@@ -30,8 +30,8 @@ fn build_dataset(dir: &Path) -> PathBuf {
     let hand = odg_data::HandContext::try_shadow_default()
         .expect("the Shadow Hand: run bash scripts/setup");
     let pool = odg_objects::ObjectPool::builtin();
-    let object = odg_data::ObjectContext::try_new(pool.asset("mug/000").expect("mug/000"))
-        .expect("object");
+    let object =
+        odg_data::ObjectContext::try_new(pool.asset("mug/000").expect("mug/000")).expect("object");
     let records = odg_data::fixtures::fixture_records(&hand, &object, 5);
     let scale = dir.join("scale");
     odg_data::fixtures::write_scale_shard(&scale, &records).expect("shard");
@@ -64,8 +64,7 @@ fn metric_steps(dir: &Path) -> Vec<(u64, String)> {
 }
 
 fn weights(dir: &Path) -> std::collections::BTreeMap<String, odg_train::params::HostTensor> {
-    odg_train::params::load_safetensors(&dir.join("checkpoint/model.safetensors"))
-        .expect("weights")
+    odg_train::params::load_safetensors(&dir.join("checkpoint/model.safetensors")).expect("weights")
 }
 
 #[test]
@@ -185,4 +184,49 @@ fn train_runs_on_a_built_dataset_resumes_exactly_and_refuses_bad_input() {
     ]);
     assert!(!o.status.success());
     assert!(text(&o).to_lowercase().contains("qwen"), "{}", text(&o));
+}
+
+#[test]
+fn grasp_with_the_default_model_returns_ten_finite_grasps() {
+    let model = odg_core::paths::repo_root().join("models/default");
+    assert!(
+        model.join("model.json").exists() && model.join("model.safetensors").exists(),
+        "{} lacks model.json / model.safetensors (the committed default model)",
+        model.display()
+    );
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let out = tmp.path().join("g");
+    let o = odg(&[
+        "grasp",
+        "--object",
+        "mug/000",
+        "--instruction",
+        "pour water from the mug",
+        "-n",
+        "10",
+        "--png-px",
+        "0",
+        "--out",
+        out.to_str().expect("path"),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("grasps.json")).expect("json"))
+            .expect("parse");
+    let grasps = v["grasps"].as_array().expect("grasps");
+    assert_eq!(grasps.len(), 10);
+    for g in grasps {
+        let a = g["action"].as_array().expect("action");
+        assert_eq!(a.len(), 31);
+        assert!(
+            a.iter().all(|x| x.as_f64().is_some_and(f64::is_finite)),
+            "{a:?}"
+        );
+    }
+    assert!(
+        v["model"]
+            .as_str()
+            .expect("model")
+            .ends_with("models/default")
+    );
 }

@@ -294,7 +294,7 @@ pub fn run(a: Args) -> Result<()> {
                 .save_png(&png)
                 .map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
             let split = split
-                .map(|x| format!("{x:?}").to_lowercase())
+                .map(|x| x.as_str().to_string())
                 .unwrap_or_else(|| "?".into());
             lines.push(format!("{id} ({split})"));
         }
@@ -355,6 +355,14 @@ pub fn run(a: Args) -> Result<()> {
             seed.clone(),
         ];
         super::transfer::run(flags!(super::transfer::Args, argv)?)?;
+        let kept = count_demos(&demos)?;
+        if kept == 0 {
+            // Nothing to transfer from: the training stage then skips alignment (0 steps).
+            return Ok(format!(
+                "pair {}: no curated demonstration passed its filters; Align skipped",
+                scale.align_pair
+            ));
+        }
         let argv = vec![
             "--demos".into(),
             s(&demos),
@@ -714,4 +722,19 @@ fn write_report(out: &Path, record: &PipelineRecord, stages: &[StageRecord]) -> 
     )?;
     let path = out.join("report.md");
     std::fs::write(&path, md).with_context(|| format!("writing {}", path.display()))
+}
+
+/// Demonstrations in the `*.json` files of a `transfer demos` folder (not `*.yield.json`).
+fn count_demos(dir: &Path) -> Result<usize> {
+    let mut n = 0;
+    for e in std::fs::read_dir(dir).with_context(|| format!("reading {}", dir.display()))? {
+        let p = e?.path();
+        let name = p.to_string_lossy().into_owned();
+        if name.ends_with(".json") && !name.ends_with(".yield.json") {
+            let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&p)?)
+                .with_context(|| format!("{}: not JSON", p.display()))?;
+            n += v["demonstrations"].as_array().map_or(0, Vec::len);
+        }
+    }
+    Ok(n)
 }
