@@ -120,17 +120,14 @@ pub fn optimize_one<K: Kinematics>(
 }
 
 /// `n` grasps for `object`, in parallel, deterministic for `seed`.
-pub fn optimize_grasps<K: Kinematics>(
+pub fn optimize_grasps<K: Kinematics + Sync>(
     hand: &SynthHand<K>,
     anchors: &[Anchor],
     object: &AffordanceObject<'_>,
     config: &AffOptConfig,
     n: usize,
     seed: u64,
-) -> Result<Vec<OptimizedGrasp>>
-where
-    K: Sync,
-{
+) -> Result<Vec<OptimizedGrasp>> {
     config.try_validate()?;
     (0..n)
         .into_par_iter()

@@ -21,10 +21,10 @@ pub(crate) fn add(
     let mut e = 0.0;
     for p in hand_points {
         let x = object_from_link[p.link] * p.point_in_link;
-        if let Some(b) = &object.bounds {
-            if distance_to_aabb(&x, b) > 0.0 {
-                continue;
-            }
+        if let Some(b) = &object.bounds
+            && distance_to_aabb(&x, b) > 0.0
+        {
+            continue;
         }
         let q = object.surface.query(&x);
         let s = (x - q.closest_point).dot(&q.normal);
