@@ -96,7 +96,7 @@ fn a_builtin_object_gets_n_grasps_with_link_poses_metrics_and_affordance_determi
     assert_eq!(m.status, 200, "{}", m.body);
     let m = m.json();
     let faces = m["faces"].as_array().expect("faces").len();
-    assert!(faces > 0 && faces % 3 == 0);
+    assert!(faces > 0 && faces.is_multiple_of(3));
     assert_eq!(m["face_colours"].as_array().expect("colours").len(), faces);
     let hand = get(&s.url("/v1/hand/mesh")).json();
     assert_eq!(hand["links"].as_array().expect("links").len(), links);
