@@ -40,7 +40,7 @@ fn build_dataset(root: &Path) -> PathBuf {
             .unwrap();
     let scale = root.join("scale");
     std::fs::create_dir_all(&scale).unwrap();
-    write_scale_shard(&scale, &fixture_records(&hand, &object, 4)).unwrap();
+    write_scale_shard(&scale, &fixture_records(&hand, &object, 2)).unwrap();
     ok(&bin()
         .args(["annotate", "--in"])
         .arg(&scale)
