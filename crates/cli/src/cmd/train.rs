@@ -6,9 +6,9 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use odg_train::odg_model::config::OdgModelConfig;
 use odg_train::config::{StageConfig, TrainConfig};
 use odg_train::data::{LoadOptions, LoadReport, load_examples};
+use odg_train::odg_model::config::OdgModelConfig;
 use odg_train::trainer::{TrainData, TrainOptions, train};
 use serde::{Deserialize, Serialize};
 
