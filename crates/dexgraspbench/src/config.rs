@@ -204,6 +204,21 @@ mod tests {
     use super::*;
 
     #[test]
+    fn a_settled_stop_without_a_previous_check_is_refused() {
+        let mut c = ProtocolConfig {
+            settled_stop: Some(SettledStop::default()),
+            ..Default::default()
+        };
+        c.try_validate().unwrap();
+        c.settled_stop = Some(SettledStop {
+            min_checks: 1,
+            ..Default::default()
+        });
+        let e = c.try_validate().unwrap_err().to_string();
+        assert!(e.contains("settled_stop.min_checks"), "{e}");
+    }
+
+    #[test]
     fn defaults_validate_and_unknown_fields_are_rejected() {
         ProtocolConfig::default().try_validate().unwrap();
         let e = serde_json::from_str::<ProtocolConfig>("{\"timestep\": 0.002}")

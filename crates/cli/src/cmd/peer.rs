@@ -8,7 +8,7 @@ use odg_dexgraspbench::npy::GraspNpy;
 use odg_dexgraspbench::record::{read_jsonl, write_jsonl};
 use odg_dexgraspbench::{
     ApproachMode, GraspRecord, JsonlRecord, PeerData, ProtocolConfig, QposMapping, RunOptions,
-    compare_with_peer, grasp_file_to_records, records_to_grasp_files,
+    SettledStop, compare_with_peer, grasp_file_to_records, records_to_grasp_files,
 };
 use std::path::{Path, PathBuf};
 
@@ -81,6 +81,12 @@ struct EvalArgs {
     /// Redo the approach for each direction, literally as DexGraspBench (slower; same numbers).
     #[arg(long)]
     per_direction: bool,
+    /// Stop a direction early once the object is at rest under the force (moved < 0.1 mm and
+    /// turned < 0.05° since the previous check, and could not reach a threshold creeping at that
+    /// rate). Not in DexGraspBench: fewer steps on held grasps, `delta_pos` read earlier; its
+    /// measured agreement and speed are in docs/BENCHMARKS.md (odg-dexgraspbench).
+    #[arg(long)]
+    settled_stop: bool,
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
@@ -236,6 +242,9 @@ fn eval(a: EvalArgs) -> anyhow::Result<()> {
     if a.per_direction {
         cfg.approach = ApproachMode::PerDirection;
     }
+    if a.settled_stop {
+        cfg.settled_stop = Some(SettledStop::default());
+    }
     if a.limit == Some(0) {
         bail!("--limit 0: expected at least 1 grasp");
     }
@@ -257,10 +266,15 @@ fn eval(a: EvalArgs) -> anyhow::Result<()> {
     }
     let c = &report.confusion;
     println!(
-        "DexGraspBench protocol on {} grasps of {} (approach: {:?})",
+        "DexGraspBench protocol on {} grasps of {} (approach: {:?}{})",
         report.grasps,
         a.data.display(),
-        cfg.approach
+        cfg.approach,
+        if cfg.settled_stop.is_some() {
+            ", settled-object early stop"
+        } else {
+            ""
+        }
     );
     println!();
     println!("                 peer success  peer failure");
