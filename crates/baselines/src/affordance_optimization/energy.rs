@@ -13,8 +13,10 @@ use serde::{Deserialize, Serialize};
 
 use super::object::AffordanceObject;
 use super::parametrization::{CONFIG_DIM, Parametrization};
-use super::{attraction, coverage, joint_limits, penetration, self_penetration};
+use super::{attraction, coverage, penetration};
+// The hinge on the joint limits and the sphere-pair self-overlap are synthesis's own terms.
 use crate::error::{BaselineError, Result};
+use odg_synth::energy::{joint_limits, self_penetration};
 
 /// Weights of the five terms (units: per metre, per radian). Defaults in docs/BASELINES.md.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

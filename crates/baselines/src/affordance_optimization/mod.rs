@@ -15,12 +15,10 @@ pub mod attraction;
 pub mod coverage;
 pub mod energy;
 pub mod init;
-pub mod joint_limits;
 pub mod object;
 pub mod optimize;
 pub mod parametrization;
 pub mod penetration;
-pub mod self_penetration;
 pub mod source;
 
 pub use energy::{AffOptTerms, AffOptWeights, Anchor, fingertip_anchors};

@@ -4,7 +4,7 @@ use odg_core::NUM_FINGER_JOINTS;
 
 /// `Σ relu(q − upper) + relu(lower − q)` (radians); adds `weight · ∂/∂q` into the joint part of
 /// the action gradient (entries 9..31).
-pub(crate) fn add(
+pub fn add(
     limits: &[[f64; 2]; NUM_FINGER_JOINTS],
     q: &[f64; NUM_FINGER_JOINTS],
     weight: f64,

@@ -7,9 +7,9 @@
 
 mod distance;
 mod force_closure;
-mod joint_limits;
+pub mod joint_limits;
 mod penetration;
-mod self_penetration;
+pub mod self_penetration;
 
 pub use force_closure::force_closure_energy;
 

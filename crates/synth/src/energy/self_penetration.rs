@@ -5,12 +5,7 @@ use crate::kinematics::{HandGeometry, LinkGradient};
 use odg_core::math::Point3;
 
 /// `Σ relu(r_a + r_b − ‖c_a − c_b‖)` over `geom.self_collision_pairs` (metres).
-pub(crate) fn add(
-    geom: &HandGeometry,
-    centers: &[Point3],
-    weight: f64,
-    lg: &mut LinkGradient,
-) -> f64 {
+pub fn add(geom: &HandGeometry, centers: &[Point3], weight: f64, lg: &mut LinkGradient) -> f64 {
     let mut e = 0.0;
     for &(a, b) in &geom.self_collision_pairs {
         let (sa, sb) = (&geom.spheres[a], &geom.spheres[b]);
