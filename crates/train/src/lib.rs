@@ -13,12 +13,14 @@
 //! - [`checkpoint`]: `model.safetensors` + `model.json` (architecture and action statistics) +
 //!   `optimizer.safetensors` + `train_state.json`; [`trainer::train`] with `resume` continues
 //!   as if uninterrupted (all randomness is derived from `(seed, step)`).
+//! - [`fixture::train_tiny_checkpoint`]: a 3-step tiny checkpoint for other crates' tests.
 
 pub mod batch;
 pub mod checkpoint;
 pub mod config;
 pub mod data;
 pub mod error;
+pub mod fixture;
 pub mod optimizer;
 pub mod params;
 pub mod schedule;
