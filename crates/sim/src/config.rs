@@ -174,6 +174,11 @@ pub struct PaperProtocolConfig {
     pub squeeze_waypoints: u32,
     /// Steps per waypoint. Default 10.
     pub steps_per_waypoint: u32,
+    /// End the rollout early once the object has moved `max_displacement_m` (checked every
+    /// `steps_per_waypoint` steps after the squeeze ramp): the grasp has failed and the rest of
+    /// the 2 s cannot change that in practice (a dropped object does not come back). The
+    /// reported displacement is then the one at the stop. Default false (the full rollout).
+    pub stop_when_dropped: bool,
 }
 
 impl Default for PaperProtocolConfig {
@@ -185,6 +190,7 @@ impl Default for PaperProtocolConfig {
             use_squeeze: true,
             squeeze_waypoints: 10,
             steps_per_waypoint: 10,
+            stop_when_dropped: false,
         }
     }
 }
@@ -211,6 +217,9 @@ pub struct SixDirProtocolConfig {
     /// The grasp fails at once if the initial (pregrasp) penetration exceeds this, metres.
     /// Default 0.01.
     pub max_initial_penetration_m: f64,
+    /// Stop at the first failed direction (the grasp has failed; the remaining directions are
+    /// not run and not reported). Default false (all six are run and reported).
+    pub stop_at_first_failure: bool,
 }
 
 impl Default for SixDirProtocolConfig {
@@ -224,6 +233,7 @@ impl Default for SixDirProtocolConfig {
             max_displacement_m: 0.05,
             max_rotation_deg: 15.0,
             max_initial_penetration_m: 0.01,
+            stop_at_first_failure: false,
         }
     }
 }

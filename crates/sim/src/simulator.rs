@@ -312,7 +312,20 @@ impl Simulator {
                 done += n;
             }
         }
-        r.step_n(total - done, "the paper protocol's rollout")?;
+        if c.stop_when_dropped {
+            // Same steps as below, in chunks, stopping once the object has dropped.
+            let chunk = c.steps_per_waypoint.max(1);
+            while done < total {
+                let n = chunk.min(total - done);
+                r.step_n(n, "the paper protocol's rollout")?;
+                done += n;
+                if r.object_state().displacement_m(&start) >= c.max_displacement_m {
+                    break;
+                }
+            }
+        } else {
+            r.step_n(total - done, "the paper protocol's rollout")?;
+        }
         let end = r.object_state();
         let displacement_m = end.displacement_m(&start);
         Ok((
@@ -390,7 +403,11 @@ impl Simulator {
                 }
             }
             r.set_object_force(Vec3::zeros());
+            let failed = !outcome.success;
             directions.push(outcome);
+            if failed && c.stop_at_first_failure {
+                break;
+            }
         }
         Ok((
             SixDirOutcome {

@@ -47,6 +47,22 @@ impl Default for FilterConfig {
     }
 }
 
+/// How the squeeze pose is derived from a grasp (see [`pregrasp_and_squeeze`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SqueezeMode {
+    /// Session 1's: joints along `Σ J_qᵀ(−n)` over every contact candidate within twice
+    /// `contact_threshold_m` of the surface, the largest change `squeeze_rad`. The pushes are
+    /// not balanced: four fingers against a thumb push the object out of the hand.
+    JointPush,
+    /// BODex / DexGraspBench's: each fingertip contact (the optimiser's, or each fingertip's
+    /// candidate nearest the surface) is moved onto the surface along the inward normal, then
+    /// pressed in with the force-closure forces (`Δq = J_qᵀ f / k_p`, so that the position
+    /// drives exert `f` once the finger rests on the object), each joint's change capped at
+    /// `squeeze_rad`.
+    ContactForces,
+}
+
 /// How pregrasp and squeeze are derived from a grasp.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -56,11 +72,33 @@ pub struct PostConfig {
     pub pregrasp_open_fraction: f64,
     /// Pregrasp root backs off along the palm normal by this, metres (default 0.03).
     pub pregrasp_backoff_m: f64,
-    /// The squeeze closes the joint that moves the contacts most inwards by this much,
-    /// the others in proportion, radians (default 0.15).
+    /// Joint-push mode: the joint that moves the contacts most inwards closes by this much,
+    /// the others in proportion. Contact-force mode: the largest change of any joint.
+    /// Radians (default 0.15).
     pub squeeze_rad: f64,
     /// A hand surface point within this of the surface is a contact, metres (default 0.003).
     pub contact_threshold_m: f64,
+    /// How the squeeze is made (default contact forces).
+    pub squeeze_mode: SqueezeMode,
+    /// Contact-force mode: mean pressing force per contact, newtons (default 4: five contacts
+    /// press with 20 N in all, twenty times the 0.98 N weight of the simulated 0.1 kg object;
+    /// the force-closure magnitudes share it out; measured against 2 N in `docs/SYNTH.md`).
+    pub squeeze_force_n: f64,
+    /// Contact-force mode: stiffness of the simulator's joint drives, N·m/rad (default 5, the
+    /// `odg-sim` drive gain), which turns a joint torque into a target offset.
+    pub drive_kp_nm_per_rad: f64,
+    /// Contact-force mode and the snap: contacts farther than this from the surface are left
+    /// alone, metres (default 0.01).
+    pub squeeze_reach_m: f64,
+    /// Before the filters, move the optimised grasp's contacts onto the surface (see
+    /// [`snap_contacts_to_surface`]; default true): the paper's protocol turns gravity on at
+    /// the grasp, so a fingertip a few millimetres short lets the object fall before the
+    /// squeeze closes the gap.
+    pub snap_to_surface: bool,
+    /// Newton steps of the snap (default 3).
+    pub snap_iterations: usize,
+    /// Largest change of any joint in the snap, radians (default 0.2).
+    pub snap_max_rad: f64,
 }
 
 impl Default for PostConfig {
@@ -70,6 +108,13 @@ impl Default for PostConfig {
             pregrasp_backoff_m: 0.03,
             squeeze_rad: 0.15,
             contact_threshold_m: 0.003,
+            squeeze_mode: SqueezeMode::ContactForces,
+            squeeze_force_n: 4.0,
+            drive_kp_nm_per_rad: 5.0,
+            squeeze_reach_m: 0.01,
+            snap_to_surface: true,
+            snap_iterations: 3,
+            snap_max_rad: 0.2,
         }
     }
 }
@@ -100,6 +145,13 @@ pub struct SynthConfig {
     pub use_sdf_grid: bool,
     /// Layout of that grid (default 2 mm cells, a 3 cm band around the object's box).
     pub sdf_grid: SdfGridConfig,
+    /// Cheap rejections in simulation (default true): the six-direction protocol runs only on
+    /// grasps that passed the paper's when both are required, the paper's rollout stops once
+    /// the object has dropped and the six-direction one at its first failed direction, when
+    /// that protocol is required. Kept grasps get the same results either way; rejected ones
+    /// are rejected sooner (their failure counts then count six-direction failures among
+    /// paper successes only).
+    pub sim_early_exit: bool,
 }
 
 impl Default for SynthConfig {
@@ -117,6 +169,7 @@ impl Default for SynthConfig {
             min_graspable_width_m: 0.002,
             use_sdf_grid: true,
             sdf_grid: SdfGridConfig::default(),
+            sim_early_exit: true,
         }
     }
 }
@@ -208,7 +261,12 @@ impl PreparedObject {
                 limit_m: config.max_graspable_width_m,
             });
         }
-        let simulator = Simulator::try_new(mesh, &SimConfig::default()).map_err(|e| bad(&e))?;
+        let mut sim_config = SimConfig::default();
+        if config.sim_early_exit {
+            sim_config.paper.stop_when_dropped = config.filters.require_paper_success;
+            sim_config.six_dir.stop_at_first_failure = config.filters.require_six_direction_success;
+        }
+        let simulator = Simulator::try_new(mesh, &sim_config).map_err(|e| bad(&e))?;
         let sdf_grid = if config.use_sdf_grid {
             Some(SdfGrid::try_build(&solid, &config.sdf_grid).map_err(|e| bad(&e))?)
         } else {
@@ -279,11 +337,59 @@ pub struct StageSeconds {
     pub simulate: f64,
 }
 
-/// Pregrasp and squeeze of a grasp (see [`PostConfig`]).
+/// Pregrasp and squeeze of a grasp (see [`PostConfig`]). In contact-force mode the contacts
+/// are each fingertip's candidate nearest the surface (see
+/// [`pregrasp_and_squeeze_at_contacts`] to give them).
 pub fn pregrasp_and_squeeze<K: Kinematics>(
     hand: &SynthHand<K>,
     object: &PreparedObject,
     grasp: &GraspAction,
+    post: &PostConfig,
+) -> Result<(GraspAction, GraspAction), SynthError> {
+    let contacts = match post.squeeze_mode {
+        SqueezeMode::JointPush => Vec::new(),
+        SqueezeMode::ContactForces => nearest_fingertip_contacts(hand, object, grasp)?,
+    };
+    pregrasp_and_squeeze_at_contacts(hand, object, grasp, &contacts, post)
+}
+
+/// Each fingertip's contact candidate nearest the object's surface (exact solid).
+pub fn nearest_fingertip_contacts<K: Kinematics>(
+    hand: &SynthHand<K>,
+    object: &PreparedObject,
+    grasp: &GraspAction,
+) -> Result<Vec<usize>, SynthError> {
+    let pose = hand.kinematics.forward(grasp)?;
+    let geom = &hand.geometry;
+    Ok(geom
+        .fingertip_groups
+        .iter()
+        .filter_map(|group| {
+            group
+                .iter()
+                .map(|&i| {
+                    let c = &geom.contact_candidates[i];
+                    let x = hand.kinematics.object_from_link(&pose, c.link) * c.point_in_link;
+                    (
+                        SurfaceQuery::query(&object.solid, &x)
+                            .signed_distance_m
+                            .abs(),
+                        i,
+                    )
+                })
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+                .map(|(_, i)| i)
+        })
+        .collect())
+}
+
+/// Pregrasp and squeeze of a grasp whose contacts (indices into the hand's contact
+/// candidates) are `contacts`; joint-push mode ignores them.
+pub fn pregrasp_and_squeeze_at_contacts<K: Kinematics>(
+    hand: &SynthHand<K>,
+    object: &PreparedObject,
+    grasp: &GraspAction,
+    contacts: &[usize],
     post: &PostConfig,
 ) -> Result<(GraspAction, GraspAction), SynthError> {
     let geom = &hand.geometry;
@@ -301,7 +407,22 @@ pub fn pregrasp_and_squeeze<K: Kinematics>(
     for k in 0..3 {
         pregrasp.translation_m[k] -= back[k];
     }
-    // Joint directions that move near-contact points into the object: Σ J_qᵀ(−n).
+    let squeeze = match post.squeeze_mode {
+        SqueezeMode::JointPush => joint_push_squeeze(hand, object, grasp, post)?,
+        SqueezeMode::ContactForces => contact_force_squeeze(hand, object, grasp, contacts, post)?,
+    };
+    Ok((pregrasp, squeeze))
+}
+
+/// Joint directions that move near-contact points into the object: `Σ J_qᵀ(−n)`, scaled so
+/// the largest change is `squeeze_rad`.
+fn joint_push_squeeze<K: Kinematics>(
+    hand: &SynthHand<K>,
+    object: &PreparedObject,
+    grasp: &GraspAction,
+    post: &PostConfig,
+) -> Result<GraspAction, SynthError> {
+    let geom = &hand.geometry;
     let pose = hand.kinematics.forward(grasp)?;
     let mut push = [0.0f64; NUM_FINGER_JOINTS];
     for c in &geom.contact_candidates {
@@ -327,7 +448,174 @@ pub fn pregrasp_and_squeeze<K: Kinematics>(
                 (grasp.joints_rad[q] + post.squeeze_rad * push[q] / largest).clamp(lo, hi);
         }
     }
-    Ok((pregrasp, squeeze))
+    Ok(squeeze)
+}
+
+/// The joint change of the contact-force squeeze, before capping and clamping (see
+/// [`SqueezeMode::ContactForces`]). Per contact `i` at signed distance `d_i` with outward
+/// normal `n_i`, `a_i = J_qᵀ(−n_i)` (how the joints move the contact inwards):
+/// `Δq = Σ_i a_i (max(d_i, 0)/‖a_i‖² + f_i/k_p)`. The first part is the least-norm joint step
+/// that carries the contact onto the surface; the second makes the drives press with `f_i`
+/// once it rests there. `f_i = squeeze_force_n · w_i` with `w` the force-closure magnitudes of
+/// the contacts (`Σ w_i = n`, each ≥ the energies' force floor of 0.2), so the pushes balance
+/// as E_fc balanced them (unbalanced pushes shove the object out of the hand).
+pub fn contact_force_joint_step<K: Kinematics, S: SurfaceQuery + ?Sized>(
+    hand: &SynthHand<K>,
+    surface: &S,
+    grasp: &GraspAction,
+    contacts: &[usize],
+    post: &PostConfig,
+) -> Result<[f64; NUM_FINGER_JOINTS], SynthError> {
+    contact_joint_step(
+        hand,
+        surface,
+        grasp,
+        contacts,
+        post,
+        false,
+        post.squeeze_force_n,
+    )
+}
+
+/// The snap: the grasp's joints clamped into their limits, then `snap_iterations` steps of
+/// `Σ_i a_i d_i/‖a_i‖²` over the contacts within `squeeze_reach_m` (`d_i` signed, so a contact
+/// inside the object backs out to the surface and one short of it closes in; `a_i = J_qᵀ(−n_i)`),
+/// the total change of each joint capped at `snap_max_rad`. The root does not move.
+pub fn snap_contacts_to_surface<K: Kinematics, S: SurfaceQuery + ?Sized>(
+    hand: &SynthHand<K>,
+    surface: &S,
+    grasp: &GraspAction,
+    contacts: &[usize],
+    post: &PostConfig,
+) -> Result<GraspAction, SynthError> {
+    let limits = &hand.geometry.joint_limits_rad;
+    let mut snapped = *grasp;
+    for q in 0..NUM_FINGER_JOINTS {
+        snapped.joints_rad[q] = snapped.joints_rad[q].clamp(limits[q][0], limits[q][1]);
+    }
+    let start = snapped.joints_rad;
+    for _ in 0..post.snap_iterations {
+        let step = contact_joint_step(hand, surface, &snapped, contacts, post, true, 0.0)?;
+        for q in 0..NUM_FINGER_JOINTS {
+            let [lo, hi] = limits[q];
+            let cap = post.snap_max_rad;
+            snapped.joints_rad[q] = (snapped.joints_rad[q] + step[q])
+                .clamp(start[q] - cap, start[q] + cap)
+                .clamp(lo, hi);
+        }
+    }
+    Ok(snapped)
+}
+
+/// `Σ_i a_i (gap_i/‖a_i‖² + f_i/k_p)` over the contacts within reach: `gap_i = d_i` when
+/// `signed_gap`, else `max(d_i, 0)`; `f_i = force_n · w_i` (force-closure magnitudes).
+fn contact_joint_step<K: Kinematics, S: SurfaceQuery + ?Sized>(
+    hand: &SynthHand<K>,
+    surface: &S,
+    grasp: &GraspAction,
+    contacts: &[usize],
+    post: &PostConfig,
+    signed_gap: bool,
+    force_n: f64,
+) -> Result<[f64; NUM_FINGER_JOINTS], SynthError> {
+    let geom = &hand.geometry;
+    let pose = hand.kinematics.forward(grasp)?;
+    let mut near = Vec::new();
+    for &i in contacts {
+        let c = geom.contact_candidates.get(i).ok_or_else(|| {
+            SynthError::BadHand(format!(
+                "contact index {i} is beyond the hand's {} contact candidates",
+                geom.contact_candidates.len()
+            ))
+        })?;
+        let x = hand.kinematics.object_from_link(&pose, c.link) * c.point_in_link;
+        let s = surface.query(&x);
+        if s.signed_distance_m.abs() <= post.squeeze_reach_m && s.normal.norm() > 0.5 {
+            near.push((c, x, s));
+        }
+    }
+    let mut step = [0.0f64; NUM_FINGER_JOINTS];
+    if near.is_empty() {
+        return Ok(step);
+    }
+    let points: Vec<Point3> = near.iter().map(|n| n.1).collect();
+    let normals: Vec<odg_core::math::Vec3> = near.iter().map(|n| n.2.normal).collect();
+    let (_, w) = crate::energy::force_closure::force_closure_energy(
+        &points,
+        &normals,
+        crate::energy::EnergyWeights::default().force_floor,
+    );
+    for ((c, _, s), w_i) in near.iter().zip(&w) {
+        let j = hand
+            .kinematics
+            .point_jacobian(&pose, c.link, &c.point_in_link);
+        let inward = -s.normal;
+        let a: [f64; NUM_FINGER_JOINTS] = std::array::from_fn(|q| j.column(9 + q).dot(&inward));
+        let a2: f64 = a.iter().map(|v| v * v).sum();
+        if a2 < 1e-12 {
+            continue;
+        }
+        let gap = if signed_gap {
+            s.signed_distance_m
+        } else {
+            s.signed_distance_m.max(0.0)
+        };
+        let scale = gap / a2 + force_n * w_i / post.drive_kp_nm_per_rad;
+        for q in 0..NUM_FINGER_JOINTS {
+            step[q] += a[q] * scale;
+        }
+    }
+    Ok(step)
+}
+
+fn contact_force_squeeze<K: Kinematics>(
+    hand: &SynthHand<K>,
+    object: &PreparedObject,
+    grasp: &GraspAction,
+    contacts: &[usize],
+    post: &PostConfig,
+) -> Result<GraspAction, SynthError> {
+    let step = contact_force_joint_step(hand, &object.solid, grasp, contacts, post)?;
+    let mut squeeze = *grasp;
+    for q in 0..NUM_FINGER_JOINTS {
+        let [lo, hi] = hand.geometry.joint_limits_rad[q];
+        squeeze.joints_rad[q] = (grasp.joints_rad[q]
+            + step[q].clamp(-post.squeeze_rad, post.squeeze_rad))
+        .clamp(lo, hi);
+    }
+    Ok(squeeze)
+}
+
+/// Both protocols on `grasps`; with `sim_early_exit` and both protocols required, the
+/// six-direction protocol only on the grasps that passed the paper's (a grasp failing the
+/// paper's is rejected either way).
+fn simulate_staged(
+    simulator: &Simulator,
+    grasps: &[ParsedGrasp],
+    config: &SynthConfig,
+) -> Vec<GraspEvaluation> {
+    let f = &config.filters;
+    if !(config.sim_early_exit && f.require_paper_success && f.require_six_direction_success) {
+        return simulator.evaluate_batch(grasps, Protocol::Both);
+    }
+    let mut sims = simulator.evaluate_batch(grasps, Protocol::Paper);
+    let held: Vec<usize> = (0..sims.len())
+        .filter(|&i| sims[i].paper_success() && sims[i].error.is_none())
+        .collect();
+    let second: Vec<ParsedGrasp> = held.iter().map(|&i| grasps[i].clone()).collect();
+    for (i, six) in held
+        .into_iter()
+        .zip(simulator.evaluate_batch(&second, Protocol::SixDir))
+    {
+        let s = &mut sims[i];
+        s.six_dir = six.six_dir;
+        // The six-direction protocol starts at the pregrasp: report that one (as `Both`).
+        if six.initial_penetration_m.is_some() {
+            s.initial_penetration_m = six.initial_penetration_m;
+        }
+        s.error = s.error.take().or(six.error);
+    }
+    sims
 }
 
 /// Penetration depth and contact summary (link × part shares) of a grasp.
@@ -396,7 +684,7 @@ pub fn synthesize_object<K: Kinematics>(
     while records.len() < per_object && candidates < max_candidates {
         let count = config.batch_size.max(1).min(max_candidates - candidates);
         let t = Instant::now();
-        let batch: Vec<Candidate> = optimize_batch(
+        let mut batch: Vec<Candidate> = optimize_batch(
             hand,
             &synth_object,
             &object.hull,
@@ -410,6 +698,32 @@ pub fn synthesize_object<K: Kinematics>(
         stages.optimize += t.elapsed().as_secs_f64();
         candidates += count;
         let t = Instant::now();
+        use rayon::prelude::*;
+        if config.post.snap_to_surface {
+            // The filters, records and simulation see the snapped grasp and its energies.
+            batch
+                .par_iter_mut()
+                .try_for_each(|c| -> Result<(), SynthError> {
+                    let snapped = snap_contacts_to_surface(
+                        hand,
+                        &object.solid,
+                        &c.action,
+                        &c.contacts,
+                        &config.post,
+                    )?;
+                    c.terms = crate::energy::evaluate(
+                        hand,
+                        &synth_object,
+                        &config.weights,
+                        &snapped,
+                        &c.contacts,
+                        0.0,
+                    )?
+                    .terms;
+                    c.action = snapped;
+                    Ok(())
+                })?;
+        }
         let f = &config.filters;
         for c in &batch {
             failures.force_closure += (c.terms.force_closure > f.max_force_closure) as usize;
@@ -423,12 +737,17 @@ pub fn synthesize_object<K: Kinematics>(
             })
             .collect();
         passed_energy += energetic.len();
-        use rayon::prelude::*;
         let posts: Vec<Result<_, SynthError>> = energetic
             .par_iter()
             .map(|c| {
                 let (depth, contacts) = grasp_contacts(hand, object, &c.action, &config.post)?;
-                let (pre, squeeze) = pregrasp_and_squeeze(hand, object, &c.action, &config.post)?;
+                let (pre, squeeze) = pregrasp_and_squeeze_at_contacts(
+                    hand,
+                    object,
+                    &c.action,
+                    &c.contacts,
+                    &config.post,
+                )?;
                 Ok((*c, depth, contacts, pre, squeeze))
             })
             .collect();
@@ -452,12 +771,13 @@ pub fn synthesize_object<K: Kinematics>(
                 squeeze: Some(p.4),
             })
             .collect();
-        let sims: Vec<GraspEvaluation> = object.simulator.evaluate_batch(&parsed, Protocol::Both);
+        let sims = simulate_staged(&object.simulator, &parsed, config);
         stages.simulate += t.elapsed().as_secs_f64();
         for ((c, depth, contacts, pre, squeeze), sim) in shallow.into_iter().zip(sims) {
             failures.sim_error += sim.error.is_some() as usize;
             failures.paper += !sim.paper_success() as usize;
-            failures.six_direction += !sim.six_dir_success() as usize;
+            failures.six_direction_tested += sim.six_dir.is_some() as usize;
+            failures.six_direction += (sim.six_dir.is_some() && !sim.six_dir_success()) as usize;
             failures.six_direction_initial_penetration +=
                 sim.six_dir
                     .as_ref()
@@ -543,4 +863,134 @@ pub fn synthesize_object<K: Kinematics>(
         failures,
     };
     Ok((records, summary, stages))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::surface::SphereSolid;
+    use crate::test_hand::TestHand;
+    use odg_core::math::Vec3;
+
+    /// A test hand curled by 0.3 rad under a large sphere, its fingertips a few mm short of it.
+    fn curled_hand_under_a_sphere() -> (SynthHand<TestHand>, SphereSolid, GraspAction, Vec<usize>) {
+        let hand = SynthHand {
+            kinematics: TestHand::new(),
+            geometry: TestHand::new().geometry(),
+        };
+        let grasp =
+            GraspAction::from_pose(&odg_core::math::Iso3::identity(), [0.3; NUM_FINGER_JOINTS]);
+        let contacts: Vec<usize> = hand
+            .geometry
+            .fingertip_groups
+            .iter()
+            .map(|g| g[0])
+            .collect();
+        let pose = hand.kinematics.forward(&grasp).unwrap();
+        let tips: Vec<Point3> = contacts
+            .iter()
+            .map(|&i| {
+                let c = &hand.geometry.contact_candidates[i];
+                hand.kinematics.object_from_link(&pose, c.link) * c.point_in_link
+            })
+            .collect();
+        let mean = tips.iter().map(|p| p.coords).sum::<Vec3>() / tips.len() as f64;
+        let radius_m = 0.08;
+        let sphere = SphereSolid {
+            center: Point3::from(mean + Vec3::new(0.0, 0.0, radius_m + 0.004)),
+            radius_m,
+        };
+        (hand, sphere, grasp, contacts)
+    }
+
+    fn contact_distances(
+        hand: &SynthHand<TestHand>,
+        sphere: &SphereSolid,
+        grasp: &GraspAction,
+        contacts: &[usize],
+    ) -> Vec<(Point3, f64, Vec3)> {
+        let pose = hand.kinematics.forward(grasp).unwrap();
+        contacts
+            .iter()
+            .map(|&i| {
+                let c = &hand.geometry.contact_candidates[i];
+                let x = hand.kinematics.object_from_link(&pose, c.link) * c.point_in_link;
+                let s = sphere.query(&x);
+                (x, s.signed_distance_m, s.normal)
+            })
+            .collect()
+    }
+
+    fn apply(grasp: &GraspAction, step: &[f64; NUM_FINGER_JOINTS]) -> GraspAction {
+        let mut a = *grasp;
+        for q in 0..NUM_FINGER_JOINTS {
+            a.joints_rad[q] += step[q];
+        }
+        a
+    }
+
+    #[test]
+    fn contact_squeeze_carries_fingertips_onto_the_surface_and_presses_them_in() {
+        let (hand, sphere, grasp, contacts) = curled_hand_under_a_sphere();
+        let before = contact_distances(&hand, &sphere, &grasp, &contacts);
+        for (_, d, _) in &before {
+            assert!(*d > 0.001 && *d < 0.01, "setup: fingertip gap {d} m");
+        }
+        // Gap closing alone (no force): every fingertip ends on the surface (first order).
+        let touch = PostConfig {
+            squeeze_force_n: 0.0,
+            ..PostConfig::default()
+        };
+        let step = contact_force_joint_step(&hand, &sphere, &grasp, &contacts, &touch).unwrap();
+        let after = contact_distances(&hand, &sphere, &apply(&grasp, &step), &contacts);
+        for ((x0, d0, n0), (x1, d1, _)) in before.iter().zip(&after) {
+            assert!(d1.abs() < 0.2 * d0, "gap {d0} m became {d1} m, not ~0");
+            let inward = (x1 - x0).dot(&-n0);
+            assert!(
+                inward > 0.8 * d0,
+                "fingertip moved {inward} m inwards for a gap of {d0} m"
+            );
+        }
+        // With the pressing force the targets lie inside the object, deeper for more force.
+        let press = PostConfig::default();
+        let step = contact_force_joint_step(&hand, &sphere, &grasp, &contacts, &press).unwrap();
+        let pressed = contact_distances(&hand, &sphere, &apply(&grasp, &step), &contacts);
+        let strong = PostConfig {
+            squeeze_force_n: 2.0 * press.squeeze_force_n,
+            ..press
+        };
+        let step2 = contact_force_joint_step(&hand, &sphere, &grasp, &contacts, &strong).unwrap();
+        let pressed2 = contact_distances(&hand, &sphere, &apply(&grasp, &step2), &contacts);
+        for ((_, d1, _), (_, d2, _)) in pressed.iter().zip(&pressed2) {
+            assert!(*d1 < 0.0, "pressed target {d1} m is not inside the object");
+            assert!(
+                d2 < d1,
+                "doubling the force did not press deeper ({d2} vs {d1})"
+            );
+        }
+        // Far contacts are left alone.
+        let far = PostConfig {
+            squeeze_reach_m: 0.001,
+            ..press
+        };
+        let step = contact_force_joint_step(&hand, &sphere, &grasp, &contacts, &far).unwrap();
+        assert!(step.iter().all(|q| *q == 0.0), "{step:?}");
+    }
+
+    #[test]
+    fn contact_squeeze_is_capped_and_stays_within_the_limits() {
+        let (hand, sphere, grasp, contacts) = curled_hand_under_a_sphere();
+        let post = PostConfig {
+            squeeze_force_n: 50.0,
+            squeeze_rad: 0.05,
+            ..PostConfig::default()
+        };
+        let step = contact_force_joint_step(&hand, &sphere, &grasp, &contacts, &post).unwrap();
+        assert!(
+            step.iter().any(|q| q.abs() > 0.05),
+            "the cap is not exercised"
+        );
+        let bad = contact_force_joint_step(&hand, &sphere, &grasp, &[10_000], &post);
+        assert!(bad.unwrap_err().to_string().contains("10000"));
+    }
 }

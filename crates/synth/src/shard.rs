@@ -128,7 +128,10 @@ pub struct FailureCounts {
     pub depth: usize,
     /// Simulated and dropped the object under the paper's protocol.
     pub paper: usize,
-    /// Simulated and failed the six-direction protocol.
+    /// Ran the six-direction protocol (all simulated grasps, or with the synth config's
+    /// `sim_early_exit` only those that passed the paper's protocol).
+    pub six_direction_tested: usize,
+    /// Ran and failed the six-direction protocol.
     pub six_direction: usize,
     /// Of those, failed six-direction because the pregrasp started deeper than its limit.
     pub six_direction_initial_penetration: usize,
@@ -145,6 +148,7 @@ impl FailureCounts {
         self.distance += other.distance;
         self.depth += other.depth;
         self.paper += other.paper;
+        self.six_direction_tested += other.six_direction_tested;
         self.six_direction += other.six_direction;
         self.six_direction_initial_penetration += other.six_direction_initial_penetration;
         self.paper_only += other.paper_only;

@@ -195,12 +195,13 @@ pub fn run(args: Args) -> Result<()> {
 
 fn print_failures(f: &odg_synth::shard::FailureCounts) {
     println!(
-        "dropped: E_fc over threshold {}, E_dis over threshold {}, too deep {}; simulated: paper failed {}, six-direction failed {} ({} for initial penetration; {} passed paper only), errors {}",
+        "dropped: E_fc over threshold {}, E_dis over threshold {}, too deep {}; simulated: paper failed {}, six-direction failed {} of {} run ({} for initial penetration; {} passed paper only), errors {}",
         f.force_closure,
         f.distance,
         f.depth,
         f.paper,
         f.six_direction,
+        f.six_direction_tested,
         f.six_direction_initial_penetration,
         f.paper_only,
         f.sim_error

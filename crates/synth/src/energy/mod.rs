@@ -6,7 +6,7 @@
 //! through the hand's point Jacobians turns into `∂E/∂a` once per evaluation.
 
 mod distance;
-mod force_closure;
+pub(crate) mod force_closure;
 pub mod joint_limits;
 mod penetration;
 pub mod self_penetration;

@@ -1,0 +1,211 @@
+//! Yield diagnosis: optimises candidates on pool objects once, then simulates the grasps that
+//! pass energy and depth under several squeeze settings, printing per setting how many hold
+//! under each protocol (and per grasp the numbers behind it).
+//! `cargo run --release -p odg-synth --example squeeze_diag -- SEED CANDIDATES CONFIG.json|- ID...`
+use odg_core::grasp_file::ParsedGrasp;
+use odg_sim::Protocol;
+use odg_synth::pipeline::{
+    PostConfig, PreparedObject, SqueezeMode, SynthConfig, grasp_contacts,
+    pregrasp_and_squeeze_at_contacts,
+};
+use std::time::Instant;
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    if args.len() < 5 {
+        eprintln!("usage: squeeze_diag SEED CANDIDATES CONFIG.json|- ID...");
+        std::process::exit(2);
+    }
+    let seed: u64 = args[1].parse().expect("SEED");
+    let n: usize = args[2].parse().expect("CANDIDATES");
+    let config: SynthConfig = if args[3] == "-" {
+        SynthConfig::default()
+    } else {
+        serde_json::from_str(&std::fs::read_to_string(&args[3]).expect("CONFIG readable"))
+            .expect("CONFIG: a SynthConfig")
+    };
+    let verbose = std::env::var("VERBOSE").is_ok();
+    let pool = odg_objects::ObjectPool::builtin();
+    let hand =
+        odg_synth::adapters::hand::synth_hand(odg_hand::HandModel::try_shadow_default().unwrap())
+            .unwrap();
+    let variants: Vec<(&str, PostConfig)> = vec![
+        (
+            "joint-push 0.15",
+            PostConfig {
+                squeeze_mode: SqueezeMode::JointPush,
+                ..config.post
+            },
+        ),
+        (
+            "contact 2 N",
+            PostConfig {
+                squeeze_force_n: 2.0,
+                ..config.post
+            },
+        ),
+        (
+            "contact 4 N",
+            PostConfig {
+                squeeze_force_n: 4.0,
+                ..config.post
+            },
+        ),
+        (
+            "contact 4 N cap 0.3",
+            PostConfig {
+                squeeze_force_n: 4.0,
+                squeeze_rad: 0.3,
+                ..config.post
+            },
+        ),
+    ];
+    // VARIANTS=default: only the config's own post settings.
+    let variants: Vec<(&str, PostConfig)> =
+        if std::env::var("VARIANTS").is_ok_and(|v| v == "default") {
+            vec![("config", config.post)]
+        } else {
+            variants
+        };
+    let mut totals = vec![(0usize, 0usize, 0usize); variants.len()];
+    let (mut all, mut energy_ok, mut depth_ok) = (0, 0, 0);
+    let (mut t_opt, mut t_sim) = (0.0, 0.0);
+    for id in &args[4..] {
+        let asset = pool.asset(id).unwrap();
+        let names: Vec<String> = asset.parts.iter().map(|p| p.name.clone()).collect();
+        let prepared = PreparedObject::try_new(
+            id,
+            &asset.category,
+            &asset.mesh,
+            &asset.face_parts,
+            &names,
+            &config,
+            seed,
+        )
+        .unwrap();
+        let surface = prepared.energy_surface();
+        let obj = prepared.synth_object(&surface);
+        let t = Instant::now();
+        let mut batch = odg_synth::optimize::optimize_batch(
+            &hand,
+            &obj,
+            &prepared.hull,
+            &config.weights,
+            &config.init,
+            &config.optimizer,
+            seed,
+            0,
+            n,
+        )
+        .unwrap();
+        t_opt += t.elapsed().as_secs_f64();
+        let f = &config.filters;
+        let pass = |c: &odg_synth::optimize::Candidate| {
+            c.terms.force_closure <= f.max_force_closure && c.terms.distance_m <= f.max_distance_m
+        };
+        let before_snap = batch.iter().filter(|c| pass(c)).count();
+        if config.post.snap_to_surface {
+            for c in batch.iter_mut() {
+                let s = odg_synth::pipeline::snap_contacts_to_surface(
+                    &hand,
+                    &prepared.solid,
+                    &c.action,
+                    &c.contacts,
+                    &config.post,
+                )
+                .unwrap();
+                c.terms =
+                    odg_synth::energy::evaluate(&hand, &obj, &config.weights, &s, &c.contacts, 0.0)
+                        .unwrap()
+                        .terms;
+                c.action = s;
+            }
+        }
+        print!("{id}: energy {before_snap} before snap;");
+        all += batch.len();
+        let good: Vec<_> = batch
+            .iter()
+            .filter(|c| {
+                c.terms.force_closure <= f.max_force_closure
+                    && c.terms.distance_m <= f.max_distance_m
+            })
+            .filter_map(|c| {
+                let (depth, _) = grasp_contacts(&hand, &prepared, &c.action, &config.post).ok()?;
+                Some((c, depth))
+            })
+            .collect();
+        energy_ok += good.len();
+        let good: Vec<_> = good
+            .into_iter()
+            .filter(|g| g.1 <= f.max_penetration_depth_m)
+            .collect();
+        depth_ok += good.len();
+        print!("{id}: {} of {} pass energy+depth;", good.len(), batch.len());
+        for (v, (name, post)) in variants.iter().enumerate() {
+            let parsed: Vec<ParsedGrasp> = good
+                .iter()
+                .map(|(c, _)| {
+                    let (pre, sq) = pregrasp_and_squeeze_at_contacts(
+                        &hand,
+                        &prepared,
+                        &c.action,
+                        &c.contacts,
+                        post,
+                    )
+                    .unwrap();
+                    ParsedGrasp {
+                        grasp: c.action,
+                        pregrasp: Some(pre),
+                        squeeze: Some(sq),
+                    }
+                })
+                .collect();
+            let t = Instant::now();
+            let sims = prepared.simulator.evaluate_batch(&parsed, Protocol::Both);
+            t_sim += t.elapsed().as_secs_f64();
+            let paper = sims.iter().filter(|s| s.paper_success()).count();
+            let six = sims.iter().filter(|s| s.six_dir_success()).count();
+            let both = sims
+                .iter()
+                .filter(|s| s.paper_success() && s.six_dir_success())
+                .count();
+            totals[v].0 += paper;
+            totals[v].1 += six;
+            totals[v].2 += both;
+            print!(" [{name}: paper {paper} six {six} both {both}]");
+            if verbose {
+                println!();
+                for ((c, depth), (s, p)) in good.iter().zip(sims.iter().zip(&parsed)) {
+                    let dq: f64 = (0..22)
+                        .map(|k| (p.squeeze.unwrap().joints_rad[k] - c.action.joints_rad[k]).abs())
+                        .fold(0.0, f64::max);
+                    println!(
+                        "    #{:<3} efc {:.3} edis {:.4} depth {:.4} | init_pen {:.4} paper {} disp {:.3} contacts {} six {} dirs {} | max dq {:.3}",
+                        c.index,
+                        c.terms.force_closure,
+                        c.terms.distance_m,
+                        depth,
+                        s.initial_penetration_m.unwrap_or(f64::NAN),
+                        s.paper_success(),
+                        s.paper.as_ref().map_or(f64::NAN, |p| p.displacement_m),
+                        s.paper.as_ref().map_or(0, |p| p.final_contacts),
+                        s.six_dir_success(),
+                        s.six_dir.as_ref().map_or(0, |s| s
+                            .directions
+                            .iter()
+                            .filter(|d| d.success)
+                            .count()),
+                        dq
+                    );
+                }
+            }
+        }
+        println!();
+    }
+    println!(
+        "total: {all} candidates, {energy_ok} pass energy, {depth_ok} pass depth; optimise {t_opt:.1} s, simulate {t_sim:.1} s"
+    );
+    for ((name, _), (p, s, b)) in variants.iter().zip(&totals) {
+        println!("  {name:<22} paper {p:>3}  six {s:>3}  both {b:>3}  of {depth_ok}");
+    }
+}
