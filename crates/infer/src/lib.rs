@@ -314,11 +314,20 @@ impl Generator {
     pub fn load(dir: &Path) -> Result<Generator> {
         let device = Device::flex();
         let (checkpoint, model) = odg_train::checkpoint::load_model(dir, &device)?;
-        let max_tokens = match &checkpoint.config.encoder {
-            odg_model::config::EncoderConfig::MinilmViews(e) => e.max_text_tokens,
-            _ => unreachable!("load_model built the model, so the encoder is minilm-views"),
+        // `from_config` honours the checkpoint's `text_init` (pretrained or seeded random).
+        let text = match &checkpoint.config.encoder {
+            odg_model::config::EncoderConfig::MinilmViews(e) => {
+                InstructionEncoder::from_config(e, &odg_core::paths::minilm_dir(), &device)?
+            }
+            odg_model::config::EncoderConfig::Qwen3Vl(_) => {
+                return Err(odg_model::ModelError::InvalidConfig {
+                    field: "encoder.kind".into(),
+                    value: "\"qwen3-vl\"".into(),
+                    expected: "\"minilm-views\": the generator feeds MiniLM states".into(),
+                }
+                .into());
+            }
         };
-        let text = InstructionEncoder::load(&odg_core::paths::minilm_dir(), max_tokens, &device)?;
         Ok(Generator {
             checkpoint,
             model,
@@ -331,7 +340,7 @@ impl Generator {
 
     /// The views' side in pixels this model takes.
     pub fn view_size_px(&self) -> u32 {
-        self.model.encoder.expected_view_shape()[2] as u32
+        self.model.expected_view_shape()[2] as u32
     }
 
     /// Points the model takes.
@@ -378,7 +387,7 @@ impl Generator {
                 expected: format!("[{np}, 6]"),
             }));
         }
-        let [v, c, h, w] = self.model.encoder.expected_view_shape();
+        let [v, c, h, w] = self.model.expected_view_shape();
         if views.len() != v * c * h * w {
             return Err(InferError::Views {
                 path: PathBuf::from("<views>"),
@@ -410,13 +419,9 @@ impl Generator {
             ),
             text_hidden,
             text_valid,
+            qwen3_vl_prompt: None,
         };
-        self.model.check_observation(&obs)?;
-        let conditioning = self.model.encoder.forward(
-            obs.text_hidden.clone(),
-            obs.text_valid.clone(),
-            obs.views.clone(),
-        );
+        let conditioning = self.model.encode_conditioning(&obs)?;
         sync(&conditioning.hidden_states[conditioning.hidden_states.len() - 1]);
         times.encoder_s = lap(&started, times.text_s);
         let points = self.model.pointnet.encode(obs.points.clone());
@@ -748,7 +753,7 @@ mod tests {
         // The straightforward path: n copies of the observation, one sample per copy, each
         // copy encoded on its own, then the affordance of a fresh encoding of one copy.
         let np = generator.num_points();
-        let [v, c, h, w] = generator.model.encoder.expected_view_shape();
+        let [v, c, h, w] = generator.model.expected_view_shape();
         let obs = |b: usize| {
             let points: Vec<f32> = (0..b)
                 .flat_map(|_| object.points.iter().flatten().copied())
@@ -762,6 +767,7 @@ mod tests {
                 views: Tensor::from_data(TensorData::new(vs, [b, v, c, h, w]), &generator.device),
                 text_hidden,
                 text_valid,
+                qwen3_vl_prompt: None,
             }
         };
         let raw = odg_model::inference::sample_actions(

@@ -70,6 +70,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             views: Tensor::from_data(TensorData::new(views, [b, 3, 3, s, s]), &device),
             text_hidden: Tensor::from_data(TensorData::new(text, [b, 16, 384]), &device),
             text_valid: Tensor::ones([b, 16], &device),
+            qwen3_vl_prompt: None,
         },
         actions: Tensor::from_data(TensorData::new(actions, [b, 31]), &device),
         affordance: Some(Tensor::from_data(TensorData::new(labels, [b, n]), &device)),

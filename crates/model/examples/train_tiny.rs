@@ -72,6 +72,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ),
         text_hidden,
         text_valid,
+        qwen3_vl_prompt: None,
     };
     let batch = TrainingBatch {
         observation: observation.clone(),
@@ -102,6 +103,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         views: observation.views.without_autodiff(),
         text_hidden: observation.text_hidden.without_autodiff(),
         text_valid: observation.text_valid.without_autodiff(),
+        qwen3_vl_prompt: None,
     };
     let sampled = sample_actions(
         &loaded,

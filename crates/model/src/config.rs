@@ -44,11 +44,11 @@ pub enum EncoderConfig {
     /// the views, and a small trainable fusion transformer whose layers' outputs are `{H^l}`.
     /// The CPU default; a stand-in for Qwen3-VL that keeps real pretrained language weights.
     MinilmViews(MinilmViewsConfig),
-    /// The paper's Qwen3-VL backbone, ported in [`crate::model::encoder::qwen3_vl`]: load it
-    /// with [`crate::model::encoder::qwen3_vl::Qwen3VlEncoder::try_from_config`] (needs
-    /// `weights_dir`) and call `encode` for the conditioning. [`crate::model::OdgModel::try_new`]
-    /// still returns [`ModelError::InvalidConfig`] for it: its observation path takes MiniLM
-    /// states and views, not Qwen3-VL inputs.
+    /// The paper's Qwen3-VL backbone, ported in [`crate::model::encoder::qwen3_vl`], loaded
+    /// from `weights_dir` (a Hugging Face folder: `config.json`, safetensors, `tokenizer.json`).
+    /// Observations carry the chat prompt's token ids
+    /// ([`crate::model::encoder::qwen3_vl::Qwen3VlPrompter`]) and the views; the outputs of
+    /// text layers `1..=num_conditioning_layers` are `{H^l}`.
     Qwen3Vl(Qwen3VlConfig),
 }
 
@@ -75,6 +75,28 @@ pub struct MinilmViewsConfig {
     pub mlp_ratio: usize,
     /// Longest instruction, in WordPiece tokens including `[CLS]`/`[SEP]`; longer ones are cut.
     pub max_text_tokens: usize,
+    /// Where the frozen MiniLM's weights come from: `"pretrained"` (the safetensors; the
+    /// default, and what configs without this key get) or `{"random": {"seed": 7}}` (the same
+    /// BERT architecture from seeded random weights: the paper's "without the pretrained text
+    /// encoder" ablation). Read by [`crate::model::encoder::text::InstructionEncoder::from_config`].
+    #[serde(default)]
+    pub text_init: TextInit,
+}
+
+/// Initial weights of the `minilm-views` text encoder.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case", deny_unknown_fields)]
+pub enum TextInit {
+    /// all-MiniLM-L6-v2's pretrained weights (`model.safetensors`).
+    #[default]
+    Pretrained,
+    /// BERT's own initialisation (weights and embeddings `N(0, 0.02)`, zero biases, unit
+    /// LayerNorm), drawn from a ChaCha8 generator seeded with `seed`: the same weights for the
+    /// same seed on every machine. Only the tokenizer is read from the MiniLM folder.
+    Random {
+        /// Seed of the weight generator.
+        seed: u64,
+    },
 }
 
 /// Qwen3-VL (paper backbone: Qwen3-VL-4B-Instruct). Values of its Hugging Face `config.json`.
@@ -122,6 +144,32 @@ pub struct Qwen3VlConfig {
     /// fields above against its `config.json`. Default: unset (the config only sizes the model).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub weights_dir: Option<std::path::PathBuf>,
+    /// Rendered views per observation fed to the vision tower (paper: 3).
+    #[serde(default = "default_num_views")]
+    pub num_views: usize,
+    /// Side of each square view, pixels: a multiple of `vision_patch_size *
+    /// vision_spatial_merge_size` (32 for Qwen3-VL-4B), as the port does not resize. Each view
+    /// becomes `(image_size / 32)²` image tokens at 4B (224 px: 49).
+    #[serde(default = "default_qwen_image_size")]
+    pub image_size: usize,
+    /// Longest instruction, in BPE tokens (the chat template's own tokens not counted);
+    /// longer ones are cut.
+    #[serde(default = "default_max_text_tokens")]
+    pub max_text_tokens: usize,
+    /// Whether the backbone's weights train with the rest (the paper fine-tunes it at a low
+    /// learning rate after its first 1k steps); `false`: frozen, no gradients.
+    #[serde(default)]
+    pub trainable: bool,
+}
+
+fn default_num_views() -> usize {
+    3
+}
+fn default_qwen_image_size() -> usize {
+    224
+}
+fn default_max_text_tokens() -> usize {
+    64
 }
 
 /// One multi-scale-grouping set-abstraction stage of PointNet++.
@@ -277,6 +325,10 @@ impl Qwen3VlConfig {
             deepstack_visual_indexes: vec![5, 11, 17],
             num_conditioning_layers: 18,
             weights_dir: None,
+            num_views: default_num_views(),
+            image_size: default_qwen_image_size(),
+            max_text_tokens: default_max_text_tokens(),
+            trainable: false,
         }
     }
 }
@@ -293,6 +345,7 @@ impl Default for MinilmViewsConfig {
             fusion_layers: 6,
             mlp_ratio: 4,
             max_text_tokens: 64,
+            text_init: TextInit::Pretrained,
         }
     }
 }
@@ -408,6 +461,7 @@ impl OdgModelConfig {
                 fusion_layers: 2,
                 mlp_ratio: 2,
                 max_text_tokens: 16,
+                text_init: TextInit::Pretrained,
             }),
             pointnet: PointNetConfig {
                 stage1: SetAbstractionConfig {
@@ -532,6 +586,35 @@ impl OdgModelConfig {
                 ));
             }
         }
+        if let EncoderConfig::Qwen3Vl(q) = &self.encoder {
+            let unit = q.vision_patch_size * q.vision_spatial_merge_size;
+            if unit == 0 || q.image_size == 0 || !q.image_size.is_multiple_of(unit) {
+                return Err(bad(
+                    "encoder.image_size",
+                    q.image_size,
+                    &format!(
+                        "a positive multiple of vision_patch_size * vision_spatial_merge_size = {unit}"
+                    ),
+                ));
+            }
+            if q.num_views == 0 {
+                return Err(bad("encoder.num_views", q.num_views, "at least 1 view"));
+            }
+            if q.num_conditioning_layers == 0 || q.num_conditioning_layers > q.num_hidden_layers {
+                return Err(bad(
+                    "encoder.num_conditioning_layers",
+                    q.num_conditioning_layers,
+                    &format!("1..={} (encoder.num_hidden_layers)", q.num_hidden_layers),
+                ));
+            }
+            if q.max_text_tokens == 0 {
+                return Err(bad(
+                    "encoder.max_text_tokens",
+                    q.max_text_tokens,
+                    "at least 1",
+                ));
+            }
+        }
         let a = &self.affordance;
         if a.num_heads == 0 || !a.fusion_dim.is_multiple_of(a.num_heads) {
             return Err(bad(
@@ -623,6 +706,7 @@ impl OdgModelConfig {
         let d_vl = self.conditioning_width();
         let (encoder_frozen, encoder_trainable) = match &self.encoder {
             EncoderConfig::MinilmViews(c) => (count::minilm_l6(), count::minilm_views_trainable(c)),
+            EncoderConfig::Qwen3Vl(c) if c.trainable => (0, count::qwen3_vl(c)),
             EncoderConfig::Qwen3Vl(c) => (count::qwen3_vl(c), 0),
         };
         ParamCount {

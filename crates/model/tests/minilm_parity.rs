@@ -136,6 +136,7 @@ fn instructions_condition_the_model_end_to_end() {
         views: views.clone(),
         text_hidden: states.clone().narrow(0, i, 1),
         text_valid: valid.clone().narrow(0, i, 1),
+        qwen3_vl_prompt: None,
     };
     let norm = ActionNormalizer::identity(31);
     let first = sample_actions(&model, &observe(0), &norm, 4, 0).unwrap();

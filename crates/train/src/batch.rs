@@ -205,6 +205,7 @@ pub fn observation(
         views: Tensor::from_data(TensorData::new(views, [b, v, c, h, w]), device),
         text_hidden,
         text_valid,
+        qwen3_vl_prompt: None,
     }
 }
 

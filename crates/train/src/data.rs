@@ -88,7 +88,7 @@ pub fn example_shape(config: &odg_model::config::OdgModelConfig) -> Result<Examp
     let model = odg_model::model::OdgModel::try_new(config, &burn::prelude::Device::flex())?;
     Ok(ExampleShape {
         num_points: config.num_points,
-        views: model.encoder.expected_view_shape(),
+        views: model.expected_view_shape(),
         action_dim: config.action_dim,
     })
 }

@@ -156,7 +156,7 @@ pub fn train(
     let fresh = OdgModel::try_new(model_config, &device)?;
     let shape = ExampleShape {
         num_points: model_config.num_points,
-        views: fresh.encoder.expected_view_shape(),
+        views: fresh.expected_view_shape(),
         action_dim: model_config.action_dim,
     };
     for (name, set, stage) in [
@@ -244,14 +244,22 @@ pub fn train(
         writeln!(metrics, "{l}").map_err(TrainError::io(&metrics_path))?;
     }
 
-    let encoder = InstructionEncoder::load(
-        &options.minilm_dir,
-        match &model_config.encoder {
-            odg_model::config::EncoderConfig::MinilmViews(e) => e.max_text_tokens,
-            _ => unreachable!("try_new accepted the config, so it is minilm-views"),
-        },
-        &plain,
-    )?;
+    // `from_config` honours the config's `text_init` (pretrained or seeded random MiniLM).
+    let encoder = match &model_config.encoder {
+        odg_model::config::EncoderConfig::MinilmViews(e) => {
+            InstructionEncoder::from_config(e, &options.minilm_dir, &plain)?
+        }
+        odg_model::config::EncoderConfig::Qwen3Vl(_) => {
+            return Err(odg_model::ModelError::InvalidConfig {
+                field: "encoder.kind".into(),
+                value: "\"qwen3-vl\"".into(),
+                expected: "\"minilm-views\": this trainer feeds MiniLM states; train qwen3-vl \
+                           models through odg_model::training with Qwen3VlPrompter observations"
+                    .into(),
+            }
+            .into());
+        }
+    };
     let mut text = TextCache::new(encoder, plain.clone());
 
     let total = config.total_steps();
@@ -399,7 +407,6 @@ mod tests {
     ) -> Vec<TrainingExample> {
         let view_shape = OdgModel::try_new(config, &Device::flex())
             .expect("tiny config builds")
-            .encoder
             .expected_view_shape();
         let nv: usize = view_shape.iter().product();
         let mut rng = ChaCha8Rng::seed_from_u64(seed);

@@ -164,12 +164,14 @@ mod tests {
                 TensorData::new(vec![1.0f32, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0], [1, t]),
                 device,
             ),
+            qwen3_vl_prompt: None,
         };
         let rep = Observation {
             points: one.points.clone().repeat_dim(0, n),
             views: one.views.clone().repeat_dim(0, n),
             text_hidden: one.text_hidden.clone().repeat_dim(0, n),
             text_valid: one.text_valid.clone().repeat_dim(0, n),
+            qwen3_vl_prompt: None,
         };
         (one, rep)
     }

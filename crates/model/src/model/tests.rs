@@ -56,6 +56,7 @@ fn batch(config: &OdgModelConfig, b: usize, seed: u64, device: &Device) -> Train
             ),
             text_hidden: Tensor::from_data(TensorData::new(text, [b, t, 384]), device),
             text_valid: Tensor::from_data(TensorData::new(valid, [b, t]), device),
+            qwen3_vl_prompt: None,
         },
         actions: Tensor::from_data(TensorData::new(actions, [b, config.action_dim]), device),
         affordance: Some(Tensor::from_data(TensorData::new(labels, [b, n]), device)),
@@ -249,6 +250,7 @@ impl Observation {
             views: self.views.without_autodiff(),
             text_hidden: self.text_hidden.without_autodiff(),
             text_valid: self.text_valid.without_autodiff(),
+            qwen3_vl_prompt: self.qwen3_vl_prompt,
         }
     }
 }
@@ -323,11 +325,132 @@ fn bad_inputs_are_named() {
     b.observation.views = Tensor::<5>::zeros([2, 2, 3, 16, 16], &device);
     let err = model.encode(&b.observation).unwrap_err().to_string();
     assert!(err.contains("views"), "{err}");
+    // The paper config names no weights folder: the error says which field to set.
     let err = OdgModel::try_new(&OdgModelConfig::paper(), &device)
         .unwrap_err()
         .to_string();
+    assert!(err.contains("weights_dir"), "{err}");
+}
+
+/// The tiny config with the tiny random Qwen3-VL of `tests/fixtures/qwen3_vl_tiny_odg` as its
+/// encoder (all 3 text layers' outputs as conditioning; three 16-px views = 3 × 4 image tokens).
+fn qwen3_vl_config(trainable: bool) -> OdgModelConfig {
+    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/qwen3_vl_tiny_odg");
+    let arch = encoder::qwen3_vl::Qwen3VlArch::from_file(&dir.join("config.json")).unwrap();
+    let mut q = arch.to_model_config(3, Some(dir));
+    q.num_views = 3;
+    q.image_size = 16;
+    q.max_text_tokens = 16;
+    q.trainable = trainable;
+    let mut config = OdgModelConfig::tiny_for_tests();
+    config.encoder = EncoderConfig::Qwen3Vl(q);
+    config
+}
+
+/// [`batch`]'s points, views, actions and labels, with Qwen3-VL prompts of two instructions.
+fn qwen3_vl_batch(config: &OdgModelConfig, model: &OdgModel, device: &Device) -> TrainingBatch {
+    let minilm = batch(&OdgModelConfig::tiny_for_tests(), 2, 9, device);
+    let prompt = model.prompter(config).unwrap().prompt(&[
+        "hand over the knife",
+        "pour the tea from the kettle by the handle",
+    ]);
+    assert_ne!(prompt.input_ids[0].len(), 0);
+    assert!(!prompt.valid[0][0], "the shorter prompt is left-padded");
+    TrainingBatch {
+        observation: Observation::with_prompt(
+            minilm.observation.points,
+            minilm.observation.views,
+            prompt,
+        ),
+        ..minilm
+    }
+}
+
+fn without_gradient(model: &OdgModel, grads: &burn::tensor::Gradients) -> (usize, Vec<String>) {
+    let mut check = GradientCheck {
+        grads,
+        checked: 0,
+        without_gradient: vec![],
+        path: vec![],
+    };
+    model.visit(&mut check);
+    (check.checked, check.without_gradient)
+}
+
+#[test]
+fn qwen3_vl_odg_model_trains_samples_and_round_trips() {
+    let device = Device::flex().autodiff();
+    device.seed(21);
+    let config = qwen3_vl_config(true);
+    let model = OdgModel::try_new(&config, &device).unwrap();
+    assert!(model.encoder.is_none() && model.qwen3_vl.is_some());
+    let qbatch = qwen3_vl_batch(&config, &model, &device);
+    let encoded = model.encode(&qbatch.observation).unwrap();
+    assert_eq!(encoded.conditioning.hidden_states.len(), 3);
+    let s = qbatch
+        .observation
+        .qwen3_vl_prompt
+        .as_ref()
+        .unwrap()
+        .input_ids[0]
+        .len();
+    assert_eq!(encoded.conditioning.hidden_states[0].dims(), [2, s, 64]);
+
+    // Trainable backbone: the flow + affordance loss reaches every parameter, Qwen3-VL's too.
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let loss = training_loss(&model, &config, &qbatch, &mut rng).unwrap();
+    let grads = loss.total.backward();
+    let (checked, missing) = without_gradient(&model, &grads);
+    assert!(checked > 100, "visited only {checked} parameters");
     assert!(
-        err.contains("qwen3-vl") && err.contains("not implemented"),
-        "{err}"
+        missing.is_empty(),
+        "parameters without gradient: {missing:#?}"
     );
+
+    // Frozen backbone: no gradient reaches it, the rest still trains.
+    let frozen_config = qwen3_vl_config(false);
+    let frozen = OdgModel::try_new(&frozen_config, &device).unwrap();
+    let loss = training_loss(&frozen, &frozen_config, &qbatch, &mut rng).unwrap();
+    let grads = loss.total.backward();
+    let (_, missing) = without_gradient(&frozen, &grads);
+    assert!(!missing.is_empty());
+    assert!(
+        missing.iter().all(|p| p.starts_with("qwen3_vl.")),
+        "non-backbone parameters without gradient: {missing:#?}"
+    );
+
+    // An Euler sample, then save + reload: the same samples.
+    let norm = ActionNormalizer {
+        mean: vec![0.1; 31],
+        std: vec![1.5; 31],
+    };
+    let obs = qbatch.observation.clone().without_autodiff();
+    let plain = Device::flex();
+    let inference = model.valid();
+    let a = sample_actions(&inference, &obs, &norm, 4, 3).unwrap();
+    assert_eq!((a.len(), a[0].len()), (2, 31));
+    assert!(a.iter().flatten().all(|v| v.is_finite()));
+    let dir = std::env::temp_dir().join(format!("odg-model-qwen-ckpt-{}", std::process::id()));
+    let checkpoint = Checkpoint {
+        config: config.clone(),
+        action_normalizer: norm,
+    };
+    checkpoint.save(&inference, &dir).unwrap();
+    let (meta, loaded) = Checkpoint::load(&dir, &plain).unwrap();
+    assert_eq!(meta, checkpoint);
+    let b = sample_actions(&loaded, &obs, &meta.action_normalizer, 4, 3).unwrap();
+    let worst = a
+        .iter()
+        .flatten()
+        .zip(b.iter().flatten())
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-6, "reloaded model samples differ by {worst}");
+    std::fs::remove_dir_all(&dir).ok();
+
+    // A MiniLM observation is refused by name.
+    let minilm = batch(&OdgModelConfig::tiny_for_tests(), 2, 9, &plain);
+    let err = loaded.encode(&minilm.observation).unwrap_err().to_string();
+    assert!(err.contains("qwen3_vl_prompt"), "{err}");
 }

@@ -19,11 +19,12 @@
 
 use std::path::Path;
 
+use burn::module::Param;
 use burn::nn::{Embedding, EmbeddingConfig, LayerNorm, LayerNormConfig, Linear, LinearConfig};
 use burn::prelude::*;
 use burn::store::{ModuleSnapshot, PyTorchToBurnAdapter, SafetensorsStore};
-use burn::tensor::Int;
 use burn::tensor::activation::{gelu, softmax};
+use burn::tensor::{Int, TensorData};
 
 use crate::error::{ModelError, Result};
 use crate::model::attention::padding_bias;
@@ -163,7 +164,103 @@ impl MiniLmConfig {
     }
 }
 
+/// Seeded BERT initialisation (Hugging Face `BertPreTrainedModel._init_weights` with
+/// `initializer_range` 0.02): matrices and embeddings `N(0, 0.02)`, biases 0, LayerNorm 1/0.
+/// A local ChaCha8 generator, not burn's global RNG, so the weights depend on the seed only.
+struct SeededInit<'d> {
+    rng: rand_chacha::ChaCha8Rng,
+    device: &'d Device,
+}
+
+impl SeededInit<'_> {
+    const STD: f32 = 0.02;
+
+    fn normal(&mut self, shape: [usize; 2]) -> Param<Tensor<2>> {
+        use rand::Rng;
+        let normal = rand_distr::Normal::new(0.0f32, Self::STD).expect("positive std");
+        let values: Vec<f32> = (0..shape[0] * shape[1])
+            .map(|_| self.rng.sample(normal))
+            .collect();
+        Param::from_tensor(Tensor::from_data(
+            TensorData::new(values, shape),
+            self.device,
+        ))
+    }
+
+    /// A `d_in → d_out` linear layer (burn stores the weight `[d_in, d_out]`).
+    fn linear(&mut self, d_in: usize, d_out: usize) -> Linear {
+        Linear {
+            weight: self.normal([d_in, d_out]),
+            bias: Some(Param::from_tensor(Tensor::zeros([d_out], self.device))),
+        }
+    }
+
+    fn embedding(&mut self, n: usize, d: usize) -> Embedding {
+        Embedding {
+            weight: self.normal([n, d]),
+        }
+    }
+}
+
+impl MiniLmConfig {
+    /// Builds the architecture with seeded random weights (see [`SeededInit`]): the same
+    /// `seed` gives the same weights, independent of burn's global RNG and of the device.
+    pub fn init_seeded(&self, seed: u64, device: &Device) -> MiniLm {
+        use rand::SeedableRng;
+        let mut init = SeededInit {
+            rng: rand_chacha::ChaCha8Rng::seed_from_u64(seed),
+            device,
+        };
+        let h = self.hidden_size;
+        let ln = || {
+            LayerNormConfig::new(h)
+                .with_epsilon(self.layer_norm_eps)
+                .init(device)
+        };
+        let embeddings = BertEmbeddings {
+            word_embeddings: init.embedding(self.vocab_size, h),
+            position_embeddings: init.embedding(self.max_positions, h),
+            token_type_embeddings: init.embedding(2, h),
+            layer_norm: ln(),
+        };
+        let layer = (0..self.num_layers)
+            .map(|_| BertLayer {
+                attention: BertAttention {
+                    self_attention: BertSelfAttention {
+                        query: init.linear(h, h),
+                        key: init.linear(h, h),
+                        value: init.linear(h, h),
+                    },
+                    output: BertOutput {
+                        dense: init.linear(h, h),
+                        layer_norm: ln(),
+                    },
+                },
+                intermediate: BertIntermediate {
+                    dense: init.linear(h, self.intermediate_size),
+                },
+                output: BertOutput {
+                    dense: init.linear(self.intermediate_size, h),
+                    layer_norm: ln(),
+                },
+            })
+            .collect();
+        MiniLm {
+            embeddings,
+            encoder: BertEncoder { layer },
+            num_heads: self.num_heads,
+        }
+    }
+}
+
 impl MiniLm {
+    /// all-MiniLM-L6-v2's architecture with seeded random weights
+    /// ([`MiniLmConfig::init_seeded`]), frozen like [`MiniLm::load`]'s: the text encoder of
+    /// the "without the pretrained text encoder" ablation.
+    pub fn random(seed: u64, device: &Device) -> Self {
+        MiniLmConfig::default().init_seeded(seed, device).no_grad()
+    }
+
     /// Loads all-MiniLM-L6-v2 from `dir/model.safetensors`, frozen (no gradients).
     ///
     /// Errors: [`ModelError::Weights`] if the file is missing (run `bash scripts/setup`), or a

@@ -7,6 +7,7 @@ use burn::prelude::*;
 use burn::tensor::{Int, TensorData};
 
 use super::minilm::MiniLm;
+use crate::config::{MinilmViewsConfig, TextInit};
 use crate::data::WordPieceTokenizer;
 use crate::error::Result;
 
@@ -29,6 +30,23 @@ impl InstructionEncoder {
         })
     }
 
+    /// The text encoder a `minilm-views` config asks for: the tokenizer from
+    /// `dir/tokenizer.json` always; the weights from `dir/model.safetensors` for
+    /// [`TextInit::Pretrained`], or seeded random ones ([`MiniLm::random`]) for
+    /// [`TextInit::Random`] (then the safetensors are not read). Cuts instructions to
+    /// `config.max_text_tokens`.
+    pub fn from_config(config: &MinilmViewsConfig, dir: &Path, device: &Device) -> Result<Self> {
+        let model = match config.text_init {
+            TextInit::Pretrained => MiniLm::load(dir, device)?,
+            TextInit::Random { seed } => MiniLm::random(seed, device),
+        };
+        Ok(Self {
+            tokenizer: WordPieceTokenizer::from_file(&dir.join("tokenizer.json"))?,
+            model,
+            max_tokens: config.max_text_tokens,
+        })
+    }
+
     /// Token states `[B, T, 384]` and validity `[B, T]` of a batch of instructions, without
     /// gradient (MiniLM is frozen), on `device`.
     pub fn encode(&self, instructions: &[&str], device: &Device) -> (Tensor<3>, Tensor<2>) {
@@ -40,5 +58,73 @@ impl InstructionEncoder {
         let valid = Tensor::<2>::from_data(TensorData::new(valid, [b, t]), device);
         let states = self.model.forward(ids, valid.clone()).detach();
         (states, valid)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn encode(init: TextInit) -> Vec<f32> {
+        let device = Device::flex();
+        let config = MinilmViewsConfig {
+            text_init: init,
+            ..MinilmViewsConfig::default()
+        };
+        let encoder =
+            InstructionEncoder::from_config(&config, &odg_core::paths::minilm_dir(), &device)
+                .unwrap();
+        let (states, valid) = encoder.encode(&["pour the tea", "hand over the knife"], &device);
+        assert_eq!(states.dims()[0], 2);
+        assert_eq!(states.dims()[2], 384);
+        assert_eq!(valid.dims(), [2, states.dims()[1]]);
+        states.into_data().try_to_vec::<f32>().unwrap()
+    }
+
+    #[test]
+    fn random_text_init_is_deterministic_per_seed_and_differs_from_pretrained() {
+        let pretrained = encode(TextInit::Pretrained);
+        let random_7 = encode(TextInit::Random { seed: 7 });
+        let random_7_again = encode(TextInit::Random { seed: 7 });
+        let random_8 = encode(TextInit::Random { seed: 8 });
+        assert_eq!(random_7, random_7_again, "same seed, same states");
+        let mean_abs_diff = |a: &[f32], b: &[f32]| {
+            a.iter().zip(b).map(|(x, y)| (x - y).abs()).sum::<f32>() / a.len() as f32
+        };
+        // LayerNorm-ed states are O(1): unrelated weights differ by O(1) per value.
+        assert!(mean_abs_diff(&random_7, &random_8) > 0.1);
+        assert!(mean_abs_diff(&random_7, &pretrained) > 0.1);
+        assert!(random_7.iter().all(|v| v.is_finite()));
+        // Pretrained states (the default) are the safetensors' (see `InstructionEncoder::load`).
+        let device = Device::flex();
+        let loaded = InstructionEncoder::load(&odg_core::paths::minilm_dir(), 64, &device).unwrap();
+        let (states, _) = loaded.encode(&["pour the tea", "hand over the knife"], &device);
+        assert_eq!(states.into_data().try_to_vec::<f32>().unwrap(), pretrained);
+    }
+
+    #[test]
+    fn text_init_is_saved_in_the_config_and_defaults_to_pretrained() {
+        let config = MinilmViewsConfig {
+            text_init: TextInit::Random { seed: 3 },
+            ..MinilmViewsConfig::default()
+        };
+        let json = serde_json::to_value(&config).unwrap();
+        assert_eq!(
+            json["text_init"],
+            serde_json::json!({"random": {"seed": 3}})
+        );
+        let back: MinilmViewsConfig = serde_json::from_value(json.clone()).unwrap();
+        assert_eq!(back, config);
+        let mut old = json;
+        old.as_object_mut().unwrap().remove("text_init");
+        let old: MinilmViewsConfig = serde_json::from_value(old).unwrap();
+        assert_eq!(old.text_init, TextInit::Pretrained);
+        let pretrained = serde_json::to_value(MinilmViewsConfig::default()).unwrap();
+        assert_eq!(pretrained["text_init"], "pretrained");
+        let typo = serde_json::json!({"random": {"sead": 3}});
+        let err = serde_json::from_value::<TextInit>(typo)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("sead"), "{err}");
     }
 }

@@ -403,6 +403,7 @@ impl Qwen3VlArch {
             deepstack_visual_indexes: self.vision.deepstack_visual_indexes.clone(),
             num_conditioning_layers,
             weights_dir,
+            ..Qwen3VlConfig::qwen3_vl_4b()
         }
     }
 

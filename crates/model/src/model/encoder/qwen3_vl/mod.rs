@@ -26,6 +26,7 @@ pub mod error;
 pub mod loader;
 pub mod merger;
 pub mod processor;
+pub mod prompt;
 pub mod rope;
 pub mod text;
 pub mod vision;
@@ -40,6 +41,8 @@ use crate::config::Qwen3VlConfig;
 pub use config::Qwen3VlArch;
 pub use error::Qwen3VlError;
 use loader::WeightFiles;
+use processor::ImagePatcher;
+pub use prompt::{Qwen3VlPrompt, Qwen3VlPrompter};
 use rope::{MropePositions, mrope_cos_sin, rope_index};
 use text::{DeepstackInput, TextModel, causal_bias, scatter_rows};
 use vision::VisionModel;
@@ -70,8 +73,9 @@ pub struct Qwen3Vl {
 }
 
 /// The Qwen3-VL encoder of the OpenDexGrasp model: the backbone and how many of its layers'
-/// outputs are the conditioning.
-#[derive(Debug)]
+/// outputs are the conditioning. A module, so that [`crate::model::OdgModel`] trains it when
+/// the config says `trainable` (its parameters then require gradients) and saves it.
+#[derive(Module, Debug)]
 pub struct Qwen3VlEncoder {
     /// The backbone.
     pub backbone: Qwen3Vl,
@@ -86,14 +90,19 @@ impl Qwen3Vl {
     /// Errors ([`Qwen3VlError`]): unreadable or unsupported `config.json` (naming the field),
     /// no weights, a missing tensor (naming it), a tensor of the wrong shape or dtype.
     pub fn load(dir: &Path, device: &Device) -> Result<Self, Qwen3VlError> {
+        Ok(Self::load_trainable(dir, device)?.no_grad())
+    }
+
+    /// [`Qwen3Vl::load`] with every parameter requiring gradients (on an autodiff device),
+    /// for fine-tuning.
+    pub fn load_trainable(dir: &Path, device: &Device) -> Result<Self, Qwen3VlError> {
         let arch = Qwen3VlArch::from_file(&dir.join("config.json"))?;
         let files = WeightFiles::open(dir)?;
         Ok(Self {
             vision: VisionModel::load(&files, &arch.vision, device)?,
             text: TextModel::load(&files, &arch.text, device)?,
             arch,
-        }
-        .no_grad())
+        })
     }
 
     /// The architecture read from `config.json`.
@@ -234,9 +243,97 @@ impl Qwen3VlEncoder {
         let config_path = dir.join("config.json");
         let arch = Qwen3VlArch::from_file(&config_path)?;
         arch.check(config, &config_path)?;
+        let backbone = if config.trainable {
+            Qwen3Vl::load_trainable(dir, device)?
+        } else {
+            Qwen3Vl::load(dir, device)?
+        };
         Ok(Self {
-            backbone: Qwen3Vl::load(dir, device)?,
+            backbone,
             num_conditioning_layers: config.num_conditioning_layers,
+        })
+    }
+
+    /// The prompt builder for `config` (`weights_dir/tokenizer.json`, `num_views` views of
+    /// `image_size` pixels, `max_text_tokens`).
+    ///
+    /// Errors: `weights_dir` unset, the tokenizer's errors ([`Qwen3VlPrompter::from_dir`]).
+    pub fn prompter(&self, config: &Qwen3VlConfig) -> Result<Qwen3VlPrompter, Qwen3VlError> {
+        let Some(dir) = &config.weights_dir else {
+            return Err(Qwen3VlError::BadInput {
+                name: "encoder.weights_dir".into(),
+                reason: "unset: the tokenizer is read from weights_dir/tokenizer.json".into(),
+            });
+        };
+        let vision = &self.backbone.arch().vision;
+        let grid = config.image_size / vision.patch_size;
+        let per_view = grid * grid / (vision.spatial_merge_size * vision.spatial_merge_size);
+        Qwen3VlPrompter::from_dir(
+            dir,
+            config.num_views,
+            per_view,
+            config.max_text_tokens,
+            self.backbone.arch().image_token_id,
+        )
+    }
+
+    /// The vision tower's input for views `[B, V, 3, H, W]` (RGB in [0, 1]): the patches of
+    /// every view, batch-major then view order (the order of the prompt's image runs), and
+    /// one grid `[1, H/p, W/p]` per view. The views are read back to the host (they carry no
+    /// gradient).
+    ///
+    /// Errors: a side that is not a multiple of patch × merge, a non-finite value.
+    pub fn view_patches(
+        &self,
+        views: Tensor<5>,
+    ) -> Result<(Tensor<2>, Vec<[usize; 3]>), Qwen3VlError> {
+        let [b, v, c, h, w] = views.dims();
+        if c != 3 {
+            return Err(Qwen3VlError::BadInput {
+                name: "views".into(),
+                reason: format!("{c} channels, expected 3 (RGB)"),
+            });
+        }
+        let device = views.device();
+        let values: Vec<f32> = views
+            .into_data()
+            .convert::<f32>()
+            .try_to_vec::<f32>()
+            .map_err(|e| Qwen3VlError::BadInput {
+                name: "views".into(),
+                reason: format!("cannot read: {e:?}"),
+            })?;
+        let patcher = ImagePatcher::for_vision(&self.backbone.arch().vision);
+        let image = 3 * h * w;
+        let mut patches = Vec::with_capacity(values.len() * patcher.temporal_patch_size);
+        let mut grids = Vec::with_capacity(b * v);
+        for k in 0..b * v {
+            let (p, grid) = patcher.patchify(&values[k * image..(k + 1) * image], h, w)?;
+            patches.extend(p);
+            grids.push(grid);
+        }
+        let patch_len = 3 * patcher.temporal_patch_size * patcher.patch_size.pow(2);
+        let rows = patches.len() / patch_len;
+        Ok((
+            Tensor::from_data(TensorData::new(patches, [rows, patch_len]), &device),
+            grids,
+        ))
+    }
+
+    /// The conditioning of an observation batch: `prompt` (from [`Self::prompter`]) and its
+    /// views `[B, V, 3, H, W]`.
+    pub fn condition(
+        &self,
+        prompt: &Qwen3VlPrompt,
+        views: Tensor<5>,
+    ) -> Result<Conditioning, Qwen3VlError> {
+        let (pixel_values, image_grid_thw) = self.view_patches(views)?;
+        let padded = prompt.valid.iter().flatten().any(|v| !v);
+        self.encode(&Qwen3VlInput {
+            input_ids: prompt.input_ids.clone(),
+            valid: padded.then(|| prompt.valid.clone()),
+            pixel_values: Some(pixel_values),
+            image_grid_thw,
         })
     }
 
