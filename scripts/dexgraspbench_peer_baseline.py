@@ -123,7 +123,9 @@ def main():
     p.add_argument("--dgb", required=True)
     p.add_argument("--data", required=True)
     p.add_argument("--workers", type=int, default=2)
-    p.add_argument("--limit", type=int, default=0)
+    p.add_argument("--limit", type=int, default=0, help="the first N records only")
+    p.add_argument("--spread", type=int, default=0,
+                   help="N records spread over the file, the ones `opendexgrasp peer eval --limit N` takes")
     p.add_argument("--out", required=True)
     p.add_argument("--sim-only", action="store_true")
     a = p.parse_args()
@@ -134,6 +136,11 @@ def main():
     recs = [json.loads(l) for l in open(os.path.join(data, "grasps.jsonl")) if l.strip()]
     if a.limit:
         recs = recs[: a.limit]
+    if a.spread and a.spread < len(recs):
+        # PeerData::spread_sample: the k-th of N strides, offset (k*7) mod the stride length.
+        total = len(recs)
+        recs = [recs[k * total // a.spread + (k * 7) % max((k + 1) * total // a.spread - k * total // a.spread, 1)]
+                for k in range(a.spread)]
     work = tempfile.mkdtemp(prefix="dgb_baseline_")
     configs = make_configs(work, os.path.join(data, "hand/right_hand.xml"), a.sim_only)
     paths = []

@@ -110,8 +110,12 @@ pub fn evaluate_grasps(
         .collect::<Result<_, _>>()?;
     let index: BTreeMap<(PathBuf, u64), usize> =
         keys.into_iter().enumerate().map(|(i, k)| (k, i)).collect();
+    // One task per grasp: a grasp costs from 0 (rejected) to 3,200 steps, and rayon's default
+    // splitting would hand each worker long runs of grasps that cannot be stolen, leaving one
+    // worker idle at the end while the other finishes its run.
     Ok(grasps
         .par_iter()
+        .with_max_len(1)
         .map(|g| {
             let scene = &scenes[index[&scene_key(g)]];
             let v = Evaluator::new(scene, cfg).evaluate(g);

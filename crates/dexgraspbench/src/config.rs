@@ -15,6 +15,51 @@ pub enum ApproachMode {
     PerDirection,
 }
 
+/// One of the six force directions (world frame), named as DexGraspBench's order lists them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub enum Direction {
+    /// −x.
+    #[serde(rename = "-x")]
+    NegX,
+    /// +x.
+    #[serde(rename = "+x")]
+    PosX,
+    /// −y.
+    #[serde(rename = "-y")]
+    NegY,
+    /// +y.
+    #[serde(rename = "+y")]
+    PosY,
+    /// −z.
+    #[serde(rename = "-z")]
+    NegZ,
+    /// +z.
+    #[serde(rename = "+z")]
+    PosZ,
+}
+
+impl Direction {
+    /// DexGraspBench's order: −x, +x, −y, +y, −z, +z (`protocol::DIRECTIONS`).
+    pub const DEXGRASPBENCH_ORDER: [Direction; 6] = [
+        Direction::NegX,
+        Direction::PosX,
+        Direction::NegY,
+        Direction::PosY,
+        Direction::NegZ,
+        Direction::PosZ,
+    ];
+
+    /// Index into `protocol::DIRECTIONS` (DexGraspBench's order).
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The direction at `index` of DexGraspBench's order (`None` past 5).
+    pub fn from_index(index: usize) -> Option<Self> {
+        Self::DEXGRASPBENCH_ORDER.get(index).copied()
+    }
+}
+
 /// Settings of the six-direction protocol. Defaults are DexGraspBench's.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -64,6 +109,15 @@ pub struct ProtocolConfig {
     /// Stop a direction early once the object has come to rest under the force (see
     /// [`SettledStop`]). Default `None`: every check runs, as in DexGraspBench.
     pub settled_stop: Option<SettledStop>,
+    /// The order the six directions are tried in; a grasp stops at its first failing
+    /// direction. Every direction starts from the same approached state, so any permutation
+    /// gives the same verdict and, on success, the same Δ (that of +z, DexGraspBench's last
+    /// direction); on failure the reported Δ and `failed_direction` are those of the first
+    /// failing direction *in this order*. Default [`Direction::DEXGRASPBENCH_ORDER`], which
+    /// reports exactly what DexGraspBench reports: on its 400 example grasps no order saves
+    /// more than 1% of the steps (failing grasps mostly fail in every direction within 50
+    /// steps; docs/BENCHMARKS.md, odg-dexgraspbench).
+    pub direction_order: [Direction; 6],
 }
 
 /// An early stop for a direction whose object has come to rest under the force: at a check
@@ -85,10 +139,12 @@ pub struct SettledStop {
 
 impl Default for SettledStop {
     fn default() -> Self {
+        // The loosest creep bounds that changed no verdict on the 400 peer-example grasps
+        // (0.15° already changes one); docs/BENCHMARKS.md, odg-dexgraspbench.
         SettledStop {
             min_checks: 2,
-            max_creep_m: 1e-4,
-            max_creep_deg: 0.05,
+            max_creep_m: 2e-4,
+            max_creep_deg: 0.1,
         }
     }
 }
@@ -131,6 +187,7 @@ impl Default for ProtocolConfig {
             piece_order: PieceOrder::Directory,
             approach: ApproachMode::Shared,
             settled_stop: None,
+            direction_order: Direction::DEXGRASPBENCH_ORDER,
         }
     }
 }
@@ -192,6 +249,16 @@ impl ProtocolConfig {
                 }
             }
         }
+        let mut seen = [false; 6];
+        for d in self.direction_order {
+            if std::mem::replace(&mut seen[d.index()], true) {
+                return bad(
+                    "direction_order",
+                    format!("{:?}", self.direction_order),
+                    "must name each of -x, +x, -y, +y, -z, +z exactly once",
+                );
+            }
+        }
         if !(1..=6).contains(&self.condim) || self.condim == 2 || self.condim == 5 {
             return bad("condim", self.condim.to_string(), "must be 1, 3, 4 or 6");
         }
@@ -216,6 +283,23 @@ mod tests {
         });
         let e = c.try_validate().unwrap_err().to_string();
         assert!(e.contains("settled_stop.min_checks"), "{e}");
+    }
+
+    #[test]
+    fn a_direction_order_must_be_a_permutation() {
+        let c: ProtocolConfig =
+            serde_json::from_str(r#"{"direction_order": ["+z", "-z", "+y", "-y", "+x", "-x"]}"#)
+                .unwrap();
+        c.try_validate().unwrap();
+        assert_eq!(c.direction_order[0], Direction::PosZ);
+        assert_eq!(c.direction_order[5].index(), 0);
+        let c: ProtocolConfig =
+            serde_json::from_str(r#"{"direction_order": ["+z", "+z", "+y", "-y", "+x", "-x"]}"#)
+                .unwrap();
+        let e = c.try_validate().unwrap_err().to_string();
+        assert!(e.contains("direction_order"), "{e}");
+        assert!(serde_json::from_str::<ProtocolConfig>(r#"{"direction_order": ["up"]}"#).is_err());
+        ProtocolConfig::default().try_validate().unwrap();
     }
 
     #[test]

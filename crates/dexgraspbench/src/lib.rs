@@ -23,10 +23,10 @@ pub mod scene;
 pub use agreement::{
     AgreementReport, Confusion, PeerData, RunOptions, compare_with_peer, evaluate_grasps, run_batch,
 };
-pub use config::{ApproachMode, PieceOrder, ProtocolConfig, SettledStop};
+pub use config::{ApproachMode, Direction, PieceOrder, ProtocolConfig, SettledStop};
 pub use convert::{ImportedGroup, grasp_file_to_records, records_to_grasp_files};
 pub use error::DgbError;
-pub use protocol::{Evaluator, Verdict};
+pub use protocol::{Evaluator, HoldTrajectories, Verdict};
 pub use qpos::{DGB_JOINT_ORDER, QPOS_DIM, QposMapping};
 pub use record::{GraspRecord, JsonlRecord, PeerVerdict};
 pub use scene::{DgbScene, ObjectAssets};

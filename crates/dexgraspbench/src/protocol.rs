@@ -9,9 +9,15 @@
 //!    way; apply `force_per_kg · obj_mass_kg` on the object along the direction
 //!    (`xfrc_applied`); run `checks` × `steps_per_check` steps, and stop as soon as the object
 //!    moved ≥ `trans_threshold_m` or turned ≥ `angle_threshold_deg` from its initial pose.
-//! 3. Success: no direction failed. The reported Δ is that of the last simulated state.
+//! 3. Success: no direction failed.
+//!
+//! The directions are tried in `cfg.direction_order` and a grasp stops at the first that
+//! fails. Each direction starts from the same approached state, so the order changes neither
+//! the verdict nor, on success, the reported Δ: that is +z's, DexGraspBench's last direction.
+//! On failure the reported Δ is that of the failing direction found first in this order
+//! (DexGraspBench's own order then reports exactly what it reports).
 
-use crate::config::{ApproachMode, ProtocolConfig};
+use crate::config::{ApproachMode, Direction, ProtocolConfig};
 use crate::qpos::QPOS_DIM;
 use crate::record::GraspRecord;
 use crate::scene::DgbScene;
@@ -51,8 +57,12 @@ pub struct Verdict {
     pub pregrasp_hand_object_penetration_m: f64,
     /// Deepest pregrasp hand self-penetration, m (≥ 0).
     pub pregrasp_self_penetration_m: f64,
-    /// Index into [`DIRECTIONS`] of the direction that failed, if any.
+    /// Index into [`DIRECTIONS`] of the direction that failed, if any (the first failing one in
+    /// `direction_order`).
     pub failed_direction: Option<usize>,
+    /// `[Δpos m, Δangle °]` at the end of each direction, indexed like [`DIRECTIONS`]; `None`
+    /// for directions not simulated (after a failure, or after a penetration rejection).
+    pub direction_deltas: [Option<[f64; 2]>; 6],
     /// MuJoCo steps this evaluation simulated.
     pub steps: usize,
 }
@@ -221,6 +231,17 @@ fn slerp_waypoints(qa_wxyz: &[f64], qb_wxyz: &[f64], n: usize) -> Vec<[f64; 4]> 
 }
 
 type Data = MjData<Arc<MjModel>>;
+
+/// What [`Evaluator::hold_trajectories`] records.
+#[derive(Clone, Debug, Serialize)]
+pub struct HoldTrajectories {
+    /// Object pose after the reset to the pregrasp, `[x y z qw qx qy qz]`.
+    pub initial: [f64; 7],
+    /// Steps of the two interpolation stages.
+    pub approach_steps: usize,
+    /// Per direction (indexed like [`DIRECTIONS`]), the object pose after each check.
+    pub per_direction: Vec<Vec<[f64; 7]>>,
+}
 
 /// Evaluates grasps in one scene.
 #[derive(Debug)]
@@ -398,6 +419,46 @@ impl<'a> Evaluator<'a> {
         out
     }
 
+    /// Diagnostic: the object pose at every check of every direction, each run through all
+    /// `checks` whatever happens (no threshold or settled stop), from one shared approach.
+    /// `None` when the pregrasp is rejected for penetration. From these poses the verdict of any
+    /// direction order and any early-stop rule can be worked out without simulating again.
+    pub fn hold_trajectories(&self, g: &GraspRecord) -> Option<HoldTrajectories> {
+        let mut d: Data = MjData::new(self.scene.model.clone());
+        self.reset(&mut d, &g.pregrasp_qpos, &g.obj_pose);
+        let (ho, hh) = self.penetrations(&d);
+        if ho > self.cfg.max_penetration_m || hh > self.cfg.max_penetration_m {
+            return None;
+        }
+        let initial = self.object_pose(&d);
+        let mut approach_steps = 0;
+        self.interp_stage(&mut d, &g.pregrasp_qpos, &g.grasp_qpos, &mut approach_steps);
+        self.interp_stage(&mut d, &g.grasp_qpos, &g.squeeze_qpos, &mut approach_steps);
+        let approached = d.clone();
+        let f = self.cfg.force_per_kg * self.cfg.obj_mass_kg;
+        let mut per_direction = Vec::with_capacity(DIRECTIONS.len());
+        for dv in DIRECTIONS {
+            approached
+                .copy_to(&mut d)
+                .expect("the branch copy has the scene's own model");
+            d.xfrc_applied_mut()[self.scene.object_body] =
+                [f * dv[0], f * dv[1], f * dv[2], 0.0, 0.0, 0.0];
+            let mut poses = Vec::with_capacity(self.cfg.checks);
+            for _ in 0..self.cfg.checks {
+                for _ in 0..self.cfg.steps_per_check {
+                    d.step();
+                }
+                poses.push(self.object_pose(&d));
+            }
+            per_direction.push(poses);
+        }
+        Some(HoldTrajectories {
+            initial,
+            approach_steps,
+            per_direction,
+        })
+    }
+
     /// Runs the whole protocol on one grasp.
     pub fn evaluate(&self, g: &GraspRecord) -> Verdict {
         let mut d: Data = MjData::new(self.scene.model.clone());
@@ -411,6 +472,7 @@ impl<'a> Evaluator<'a> {
             pregrasp_hand_object_penetration_m: ho,
             pregrasp_self_penetration_m: hh,
             failed_direction: None,
+            direction_deltas: [None; 6],
             steps: 0,
         };
         if ho > self.cfg.max_penetration_m || hh > self.cfg.max_penetration_m {
@@ -431,8 +493,7 @@ impl<'a> Evaluator<'a> {
             }
             ApproachMode::PerDirection => None,
         };
-        let (mut dp, mut da) = (0.0, 0.0);
-        for dir in 0..DIRECTIONS.len() {
+        for dir in self.cfg.direction_order.map(Direction::index) {
             match &approached {
                 Some(a) => a
                     .copy_to(&mut d)
@@ -440,12 +501,16 @@ impl<'a> Evaluator<'a> {
                 None => approach(&mut d, &mut steps),
             }
             let (failed, p, a) = self.hold(&mut d, dir, &initial, &mut steps);
-            (dp, da) = (p, a);
+            v.direction_deltas[dir] = Some([p, a]);
             if failed {
                 v.failed_direction = Some(dir);
                 break;
             }
         }
+        // DexGraspBench reports the last simulated state: on success that of its last
+        // direction (+z), on failure that of the failing one.
+        let reported = v.failed_direction.unwrap_or(DIRECTIONS.len() - 1);
+        let [dp, da] = v.direction_deltas[reported].expect("the reported direction ran");
         v.success = v.failed_direction.is_none()
             && dp < self.cfg.trans_threshold_m
             && da < self.cfg.angle_threshold_deg;

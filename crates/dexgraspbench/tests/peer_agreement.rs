@@ -147,3 +147,127 @@ fn qpos_mapping_through_odg_hand_matches_mujoco() {
         );
     }
 }
+
+/// The evaluation's shortcuts against the literal protocol on peer grasps chosen where they
+/// matter: a success, and failures whose first failing direction depends on the order.
+/// - Another direction order (the one that was fastest on the 400) gives the same verdicts,
+///   bit-identical Δ for every direction both ran, and on success the literal run's reported Δ
+///   (+z's); on failure it reports its own first failing direction.
+/// - The settled-object stop (defaults) gives the same verdicts with Δ within 2 mm, in fewer
+///   steps on successes.
+/// - The per-check poses `hold_trajectories` records (what scripts/dexgraspbench_direction_study.py
+///   analyses) end where the protocol's own +z direction ends.
+#[test]
+fn reordered_and_settled_evaluations_keep_the_literal_verdicts() {
+    use odg_dexgraspbench::{Direction, SettledStop, protocol::delta_pose};
+    let Some(dir) = peer_dir() else { return };
+    let data = PeerData::try_load(&dir).unwrap();
+    let literal = ProtocolConfig::default();
+    assert_eq!(literal.direction_order, Direction::DEXGRASPBENCH_ORDER);
+    let reordered = ProtocolConfig {
+        direction_order: [
+            Direction::PosY,
+            Direction::NegY,
+            Direction::NegX,
+            Direction::PosX,
+            Direction::NegZ,
+            Direction::PosZ,
+        ],
+        ..Default::default()
+    };
+    let settled = ProtocolConfig {
+        settled_stop: Some(SettledStop::default()),
+        ..Default::default()
+    };
+    let mut failures_reported_elsewhere = 0;
+    for (id, peer_success) in [
+        (
+            "core_jar_58c9d6575d62fbaf12bc68f36f3bdd45/scale008_pose000/3",
+            true,
+        ),
+        (
+            "core_bottle_523cddb320608c09a37f3fc191551700/scale006_pose000/0",
+            true,
+        ),
+        // Literal order: +x fails first; the other order meets +y first.
+        (
+            "core_jar_58c9d6575d62fbaf12bc68f36f3bdd45/scale006_pose000/16",
+            false,
+        ),
+        // Literal: −x within 150 steps; the other order holds +y first, then fails −y.
+        (
+            "sem_Piano_438f64dd9ff80bfddd5efa4c0e7932e/scale010_pose000/5",
+            false,
+        ),
+        (
+            "core_can_be67418a10003cc9eae3efbc9dbeea/scale006_pose000/15",
+            false,
+        ),
+    ] {
+        let g = data.grasps.iter().find(|g| g.id == id).unwrap();
+        let assets = ObjectAssets::try_load(&g.obj_path, literal.piece_order).unwrap();
+        let scene = DgbScene::try_build(&data.hand_xml, &assets, g.obj_scale, &literal).unwrap();
+        let a = Evaluator::new(&scene, &literal).evaluate(g);
+        let b = Evaluator::new(&scene, &reordered).evaluate(g);
+        assert_eq!(a.success, peer_success, "{id}: literal verdict");
+        assert_eq!(a.success, b.success, "{id}: the order changed the verdict");
+        for k in 0..6 {
+            if let (Some(x), Some(y)) = (a.direction_deltas[k], b.direction_deltas[k]) {
+                assert_eq!(x, y, "{id}: direction {k} differs between the orders");
+            }
+        }
+        if a.success {
+            assert_eq!(
+                (a.delta_pos_m, a.delta_angle_deg),
+                (b.delta_pos_m, b.delta_angle_deg),
+                "{id}"
+            );
+            assert!(b.direction_deltas.iter().all(Option::is_some), "{id}");
+        } else {
+            let f = b.failed_direction.unwrap();
+            let first = reordered
+                .direction_order
+                .iter()
+                .position(|d| d.index() == f)
+                .unwrap();
+            for d in &reordered.direction_order[..first] {
+                assert!(
+                    b.direction_deltas[d.index()].is_some(),
+                    "{id}: {d:?} skipped"
+                );
+            }
+            assert_eq!(
+                [b.delta_pos_m, b.delta_angle_deg],
+                b.direction_deltas[f].unwrap()
+            );
+            failures_reported_elsewhere += (a.failed_direction != b.failed_direction) as usize;
+        }
+        let c = Evaluator::new(&scene, &settled).evaluate(g);
+        assert_eq!(
+            a.success, c.success,
+            "{id}: the settled stop changed the verdict"
+        );
+        if a.success {
+            assert!(
+                (a.delta_pos_m - c.delta_pos_m).abs() < 2e-3,
+                "{id}: {} vs {}",
+                a.delta_pos_m,
+                c.delta_pos_m
+            );
+            assert!(c.steps < a.steps, "{id}: {} vs {} steps", c.steps, a.steps);
+            // The recorded poses: the last +z pose gives the protocol's own reported Δ.
+            let tr = Evaluator::new(&scene, &literal)
+                .hold_trajectories(g)
+                .unwrap();
+            assert_eq!(tr.per_direction.len(), 6);
+            assert!(tr.per_direction.iter().all(|p| p.len() == literal.checks));
+            let last = &tr.per_direction[5][literal.checks - 1];
+            assert_eq!(
+                delta_pose(&tr.initial, last),
+                (a.delta_pos_m, a.delta_angle_deg),
+                "{id}"
+            );
+        }
+    }
+    assert_eq!(failures_reported_elsewhere, 3);
+}

@@ -81,8 +81,8 @@ struct EvalArgs {
     /// Redo the approach for each direction, literally as DexGraspBench (slower; same numbers).
     #[arg(long)]
     per_direction: bool,
-    /// Stop a direction early once the object is at rest under the force (moved < 0.1 mm and
-    /// turned < 0.05° since the previous check, and could not reach a threshold creeping at that
+    /// Stop a direction early once the object is at rest under the force (moved < 0.2 mm and
+    /// turned < 0.1° since the previous check, and could not reach a threshold creeping at that
     /// rate). Not in DexGraspBench: fewer steps on held grasps, `delta_pos` read earlier; its
     /// measured agreement and speed are in docs/BENCHMARKS.md (odg-dexgraspbench).
     #[arg(long)]
@@ -266,10 +266,13 @@ fn eval(a: EvalArgs) -> anyhow::Result<()> {
     }
     let c = &report.confusion;
     println!(
-        "DexGraspBench protocol on {} grasps of {} (approach: {:?}{})",
+        "DexGraspBench protocol on {} grasps of {} (approach: {:?}, directions tried {}{})",
         report.grasps,
         a.data.display(),
         cfg.approach,
+        cfg.direction_order
+            .map(|d| odg_dexgraspbench::protocol::DIRECTION_NAMES[d.index()])
+            .join(" "),
         if cfg.settled_stop.is_some() {
             ", settled-object early stop"
         } else {
