@@ -256,3 +256,30 @@ fn thread_count_does_not_change_results() {
         crate::run_on_threads(Some(2), || sim().evaluate_batch(&grasps, Protocol::Paper)).unwrap();
     assert_eq!(one, two);
 }
+
+#[test]
+fn early_exit_options_keep_every_verdict_and_cut_failed_rollouts_short() {
+    let mut config = SimConfig::default();
+    config.paper.stop_when_dropped = true;
+    config.six_dir.stop_at_first_failure = true;
+    let early = Simulator::try_new(&demo_cylinder(), &config).unwrap();
+    let open = with_joints(demo_grasp(), [0.0; NUM_FINGER_JOINTS]);
+    for g in [demo_grasp(), &open] {
+        let full = sim().evaluate(0, g, Protocol::Both);
+        let cut = early.evaluate(0, g, Protocol::Both);
+        assert_eq!(full.paper_success(), cut.paper_success());
+        assert_eq!(full.six_dir_success(), cut.six_dir_success());
+    }
+    // The held grasp runs everything; the open hand stops at the drop and the first failure.
+    let held = early.evaluate(0, demo_grasp(), Protocol::Both);
+    assert_eq!(held.six_dir.as_ref().unwrap().directions.len(), 6);
+    let dropped = early.evaluate(0, &open, Protocol::Both);
+    let paper = dropped.paper.as_ref().unwrap();
+    // Stopped at the 0.2 m threshold, well short of the 2 s fall (> 0.9 m with the hand).
+    assert!(
+        paper.displacement_m >= 0.2 && paper.displacement_m < 0.5,
+        "{paper:?}"
+    );
+    let six = dropped.six_dir.as_ref().unwrap();
+    assert!(!six.success && six.directions.len() < 6, "{six:?}");
+}
