@@ -151,6 +151,17 @@ pub fn train(
 ) -> Result<TrainOutcome> {
     config.validate()?;
     model_config.validate()?;
+    // Refused before any (4B) backbone is loaded: this trainer feeds MiniLM states.
+    let odg_model::config::EncoderConfig::MinilmViews(minilm_views) = &model_config.encoder else {
+        return Err(odg_model::ModelError::InvalidConfig {
+            field: "encoder.kind".into(),
+            value: "\"qwen3-vl\"".into(),
+            expected: "\"minilm-views\": this trainer feeds MiniLM states; train qwen3-vl \
+                       models through odg_model::training with Qwen3VlPrompter observations"
+                .into(),
+        }
+        .into());
+    };
     let device = Device::flex().autodiff();
     let plain = Device::flex();
     let fresh = OdgModel::try_new(model_config, &device)?;
@@ -245,21 +256,7 @@ pub fn train(
     }
 
     // `from_config` honours the config's `text_init` (pretrained or seeded random MiniLM).
-    let encoder = match &model_config.encoder {
-        odg_model::config::EncoderConfig::MinilmViews(e) => {
-            InstructionEncoder::from_config(e, &options.minilm_dir, &plain)?
-        }
-        odg_model::config::EncoderConfig::Qwen3Vl(_) => {
-            return Err(odg_model::ModelError::InvalidConfig {
-                field: "encoder.kind".into(),
-                value: "\"qwen3-vl\"".into(),
-                expected: "\"minilm-views\": this trainer feeds MiniLM states; train qwen3-vl \
-                           models through odg_model::training with Qwen3VlPrompter observations"
-                    .into(),
-            }
-            .into());
-        }
-    };
+    let encoder = InstructionEncoder::from_config(minilm_views, &options.minilm_dir, &plain)?;
     let mut text = TextCache::new(encoder, plain.clone());
 
     let total = config.total_steps();
