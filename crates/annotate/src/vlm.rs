@@ -245,11 +245,17 @@ impl VlmClient {
     /// The request body for a grasp and its six PNG views (palm, back, finger, front, side,
     /// top).
     pub fn request_body(&self, facts: &GraspFacts, views_png: &[Vec<u8>]) -> serde_json::Value {
-        let mut content = vec![serde_json::json!({
-            "type": "text",
-            "text": user_message_text(&facts.object_name, &facts.contact_text),
-        })];
-        for png in views_png {
+        self.chat_body(
+            &user_message_text(&facts.object_name, &facts.contact_text),
+            views_png,
+        )
+    }
+
+    /// One user message: `text`, then each PNG as an `image_url` part with a
+    /// `data:image/png;base64,...` URL.
+    fn chat_body(&self, text: &str, images_png: &[Vec<u8>]) -> serde_json::Value {
+        let mut content = vec![serde_json::json!({"type": "text", "text": text})];
+        for png in images_png {
             let b64 = base64::engine::general_purpose::STANDARD.encode(png);
             content.push(serde_json::json!({
                 "type": "image_url",
@@ -317,30 +323,57 @@ impl VlmClient {
         views_png: &[Vec<u8>],
     ) -> Result<VlmSuccess, VlmFailure> {
         let body = self.request_body(facts, views_png);
-        let mut rng = ChaCha8Rng::seed_from_u64(
-            facts.grasp_key.bytes().fold(0xcbf29ce484222325u64, |h, b| {
-                (h ^ b as u64).wrapping_mul(0x100000001b3)
-            }),
-        );
+        let (annotation, attempts, failures) =
+            self.request_validated(&facts.grasp_key, &body, |c| {
+                parse_annotation(c).map_err(|e| e.to_string())
+            })?;
+        let part = dominant_part(facts).unwrap_or_default();
+        Ok(VlmSuccess {
+            record: AnnotationRecord {
+                annotator: self.config.annotator_id(),
+                annotation,
+                instruction_parts: vec![part; ITEMS_PER_LIST],
+                grasp_type: None,
+                attempts,
+            },
+            failures,
+        })
+    }
+
+    /// A generic chat request: one user message with `text` and the PNG images (as
+    /// `image_url` data parts, in order), under the same retries as [`VlmClient::annotate`];
+    /// `validate` turns the answer's content into a value, and an `Err` from it is an invalid
+    /// answer (retried). `key` names the request in logs and errors and seeds the backoff
+    /// jitter. Returns the value and the failed attempts before it. (Used by the evaluation's
+    /// VLM judge.)
+    pub fn chat_with_images<T>(
+        &self,
+        key: &str,
+        text: &str,
+        images_png: &[Vec<u8>],
+        validate: impl Fn(&str) -> Result<T, String>,
+    ) -> Result<(T, Vec<AttemptFailure>), VlmFailure> {
+        let body = self.chat_body(text, images_png);
+        self.request_validated(key, &body, validate)
+            .map(|(v, _, failures)| (v, failures))
+    }
+
+    /// Up to `max_attempts` requests of `body` until `validate` accepts the answer's content:
+    /// the value, the 1-based attempt that gave it, and the failures before it.
+    fn request_validated<T>(
+        &self,
+        key: &str,
+        body: &serde_json::Value,
+        validate: impl Fn(&str) -> Result<T, String>,
+    ) -> Result<(T, u32, Vec<AttemptFailure>), VlmFailure> {
+        let mut rng = ChaCha8Rng::seed_from_u64(key.bytes().fold(0xcbf29ce484222325u64, |h, b| {
+            (h ^ b as u64).wrapping_mul(0x100000001b3)
+        }));
         let mut failures = Vec::new();
         for attempt in 1..=self.config.max_attempts {
-            let failure = match self.attempt(&body) {
-                Attempt::Ok(text) => match extract_content(&text)
-                    .and_then(|c| parse_annotation(&c).map_err(|e| e.to_string()))
-                {
-                    Ok(annotation) => {
-                        let part = dominant_part(facts).unwrap_or_default();
-                        return Ok(VlmSuccess {
-                            record: AnnotationRecord {
-                                annotator: self.config.annotator_id(),
-                                annotation,
-                                instruction_parts: vec![part; ITEMS_PER_LIST],
-                                grasp_type: None,
-                                attempts: attempt,
-                            },
-                            failures,
-                        });
-                    }
+            let failure = match self.attempt(body) {
+                Attempt::Ok(text) => match extract_content(&text).and_then(|c| validate(&c)) {
+                    Ok(value) => return Ok((value, attempt, failures)),
                     Err(reason) => AttemptFailure {
                         attempt,
                         http_status: Some(200),
@@ -361,7 +394,7 @@ impl VlmClient {
             };
             log::warn!(
                 "grasp {}: attempt {attempt}/{} failed: {}",
-                facts.grasp_key,
+                key,
                 self.config.max_attempts,
                 failure.reason
             );
@@ -375,7 +408,7 @@ impl VlmClient {
             }
         }
         Err(VlmFailure {
-            grasp: facts.grasp_key.clone(),
+            grasp: key.to_string(),
             failures,
         })
     }

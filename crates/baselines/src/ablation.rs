@@ -8,14 +8,15 @@
 //! |---|---|---|
 //! | `no-affordance` | w/o affordance grounding | `loss.affordance_weight = 0` and the affordance decoder's learning rate 0 (the head is never trained) |
 //! | `no-align` | w/o OpenDex-Align alignment | `alignment.steps = 0` (coverage stage only) |
-//! | `reduced-scale` | reduced OpenDex-Scale | keep a seeded 10% of the Scale examples ([`AblatedSetup::scale_fraction`], [`subsample`]) |
-//! | `no-pretrained-text` | w/o pretrained VLM | not available: the model always loads the pretrained MiniLM weights; refused with [`AblationError::Unsupported`] |
+//! | `reduced-scale[:F]` | reduced OpenDex-Scale | keep a seeded share `F` (default 10%) of the Scale examples ([`AblatedSetup::scale_fraction`], [`subsample`]) |
+//! | `no-pretrained-text` | w/o pretrained VLM | the `minilm-views` text encoder starts from seeded random BERT weights (`TextInit::Random`, seed = the training seed) instead of all-MiniLM-L6-v2's; it stays frozen as in the default model |
 
-use odg_model::config::OdgModelConfig;
+use odg_model::config::{EncoderConfig, OdgModelConfig, TextInit};
 use odg_train::config::TrainConfig;
 use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
 
 /// Share of the OpenDex-Scale examples kept by `reduced-scale` (the paper gives no figure).
 pub const REDUCED_SCALE_FRACTION: f64 = 0.1;
@@ -34,15 +35,98 @@ pub enum AblationError {
         name: &'static str,
         reason: &'static str,
     },
+    /// `reduced-scale:F` with `F` outside (0, 1], or `:F` after another ablation.
+    #[error("ablation {spec:?}: {reason}")]
+    BadFraction { spec: String, reason: String },
 }
 
 /// One of the paper's ablations.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Ablation {
+    #[serde(rename = "no-affordance")]
     NoAffordanceGrounding,
     NoAlign,
     ReducedScale,
     NoPretrainedText,
+}
+
+/// An ablation as named on the command line: `no-affordance`, `no-align`,
+/// `reduced-scale[:FRACTION]`, `no-pretrained-text`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AblationSpec {
+    /// Which ablation.
+    pub ablation: Ablation,
+    /// Share of the Scale examples kept (`reduced-scale` only; [`REDUCED_SCALE_FRACTION`]
+    /// when the name has no `:FRACTION`).
+    pub scale_fraction: Option<f64>,
+}
+
+impl AblationSpec {
+    /// Parses `NAME` or `reduced-scale:FRACTION` (0 < FRACTION <= 1).
+    pub fn try_parse(s: &str) -> Result<Self, AblationError> {
+        let (name, fraction) = match s.split_once(':') {
+            Some((n, f)) => (n, Some(f)),
+            None => (s, None),
+        };
+        let ablation = Ablation::try_parse(name)?;
+        let scale_fraction = match (ablation, fraction) {
+            (Ablation::ReducedScale, None) => Some(REDUCED_SCALE_FRACTION),
+            (Ablation::ReducedScale, Some(f)) => {
+                let v: f64 = f.trim().parse().map_err(|_| AblationError::BadFraction {
+                    spec: s.into(),
+                    reason: format!(
+                        "{f:?} is not a number; expected a share in (0, 1], like reduced-scale:0.25"
+                    ),
+                })?;
+                if !(v > 0.0 && v <= 1.0) {
+                    return Err(AblationError::BadFraction {
+                        spec: s.into(),
+                        reason: format!(
+                            "{v} is outside (0, 1]; expected the share of the Scale examples to keep"
+                        ),
+                    });
+                }
+                Some(v)
+            }
+            (_, Some(_)) => {
+                return Err(AblationError::BadFraction {
+                    spec: s.into(),
+                    reason: "only reduced-scale takes a :FRACTION".into(),
+                });
+            }
+            (_, None) => None,
+        };
+        Ok(AblationSpec {
+            ablation,
+            scale_fraction,
+        })
+    }
+
+    /// The ablated setup ([`Ablation::apply`], with this spec's fraction).
+    pub fn apply(
+        &self,
+        train: &TrainConfig,
+        model: &OdgModelConfig,
+    ) -> Result<AblatedSetup, AblationError> {
+        let mut s = self.ablation.apply(train, model)?;
+        if let Some(f) = self.scale_fraction {
+            s.scale_fraction = f;
+        }
+        Ok(s)
+    }
+
+    /// The row label: the paper's, with the kept share for `reduced-scale`.
+    pub fn label(&self) -> String {
+        match self.scale_fraction {
+            Some(f) => format!(
+                "{} ({:.0}% of the examples)",
+                self.ablation.paper_label(),
+                f * 100.0
+            ),
+            None => self.ablation.paper_label().to_string(),
+        }
+    }
 }
 
 /// A training setup after an ablation.
@@ -109,14 +193,18 @@ impl Ablation {
             }
             Ablation::NoAlign => s.train.alignment.steps = 0,
             Ablation::ReducedScale => s.scale_fraction = REDUCED_SCALE_FRACTION,
-            Ablation::NoPretrainedText => {
-                return Err(AblationError::Unsupported {
-                    name: "no-pretrained-text",
-                    reason: "odg-model's minilm-views encoder always loads the pretrained all-MiniLM-L6-v2 \
-                             weights; a randomly initialised text encoder is not implemented, so this \
-                             ablation cannot be trained",
-                });
-            }
+            Ablation::NoPretrainedText => match &mut s.model.encoder {
+                EncoderConfig::MinilmViews(c) => {
+                    c.text_init = TextInit::Random { seed: train.seed };
+                }
+                EncoderConfig::Qwen3Vl(_) => {
+                    return Err(AblationError::Unsupported {
+                        name: "no-pretrained-text",
+                        reason: "implemented for the minilm-views encoder only (its text encoder gets \
+                                 seeded random weights); this configuration uses qwen3-vl",
+                    });
+                }
+            },
         }
         Ok(s)
     }
@@ -164,16 +252,68 @@ mod tests {
             (train.clone(), model.clone())
         );
         assert!((c.scale_fraction - REDUCED_SCALE_FRACTION).abs() < 1e-12);
-        let e = Ablation::try_parse("no-pretrained-text")
+        let d = Ablation::try_parse("no-pretrained-text")
             .expect("name")
             .apply(&train, &model)
-            .expect_err("unsupported");
-        assert!(e.to_string().contains("not implemented"), "{e}");
+            .expect("applies");
+        match &d.model.encoder {
+            EncoderConfig::MinilmViews(c) => {
+                assert_eq!(c.text_init, TextInit::Random { seed: train.seed })
+            }
+            other => panic!("encoder changed kind: {other:?}"),
+        }
+        assert_eq!(d.train, train);
+        let mut reverted = d.model.clone();
+        if let EncoderConfig::MinilmViews(c) = &mut reverted.encoder {
+            c.text_init = TextInit::Pretrained;
+        }
+        assert_eq!(reverted, model, "only the text encoder's init changes");
+        let e = Ablation::NoPretrainedText
+            .apply(&train, &OdgModelConfig::paper())
+            .expect_err("qwen3-vl");
+        assert!(e.to_string().contains("qwen3-vl"), "{e}");
         let e = Ablation::try_parse("no-vlm").expect_err("unknown");
         assert!(
             e.to_string().contains("\"no-vlm\"") && e.to_string().contains("no-align"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn specs_parse_a_fraction_for_reduced_scale_only() {
+        let train = TrainConfig::small();
+        let model = OdgModelConfig::default();
+        let r = AblationSpec::try_parse("reduced-scale").expect("default share");
+        assert_eq!(r.scale_fraction, Some(REDUCED_SCALE_FRACTION));
+        let q = AblationSpec::try_parse("reduced-scale:0.25").expect("share");
+        assert_eq!(
+            q.apply(&train, &model).expect("applies").scale_fraction,
+            0.25
+        );
+        assert!(q.label().contains("25%"), "{}", q.label());
+        let n = AblationSpec::try_parse("no-align").expect("name");
+        assert_eq!((n.ablation, n.scale_fraction), (Ablation::NoAlign, None));
+        assert_eq!(n.label(), "w/o OpenDex-Align alignment");
+        for (bad, needle) in [
+            ("reduced-scale:0", "outside (0, 1]"),
+            ("reduced-scale:1.5", "outside (0, 1]"),
+            ("reduced-scale:half", "not a number"),
+            ("no-align:0.5", "only reduced-scale"),
+            ("no-vlm:0.5", "unknown ablation"),
+        ] {
+            let e = AblationSpec::try_parse(bad).expect_err(bad);
+            assert!(e.to_string().contains(needle), "{bad}: {e}");
+        }
+        for a in Ablation::ALL {
+            assert_eq!(serde_json::to_value(a).expect("json"), a.name(), "{a:?}");
+        }
+        let json = serde_json::to_string(&q).expect("json");
+        assert_eq!(
+            serde_json::from_str::<AblationSpec>(&json).expect("back"),
+            q,
+            "{json}"
+        );
+        assert!(json.contains("\"reduced-scale\""), "{json}");
     }
 
     #[test]

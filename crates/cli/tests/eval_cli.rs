@@ -285,8 +285,102 @@ fn bad_input_is_named() {
     let r = eval(&["--max-samples", "0", "--out", o]);
     assert!(!r.status.success());
     assert!(String::from_utf8_lossy(&r.stderr).contains("--max-samples 0"));
+    let r = eval(&["--sample-every", "0", "--out", o]);
+    assert!(!r.status.success());
+    assert!(String::from_utf8_lossy(&r.stderr).contains("--sample-every 0"));
 
     let r = eval(&["--trials", "0", "--out", o]);
     assert!(!r.status.success());
     assert!(String::from_utf8_lossy(&r.stderr).contains("--trials 0"));
+}
+
+#[test]
+fn the_vlm_judge_scores_every_grasp_and_the_tables_get_its_column() {
+    use odg_annotate::test_server::{Reply, ScriptedServer};
+    let server = ScriptedServer::start(vec![
+        Reply::Content("not a score".into()),
+        Reply::Content("{\"score\": 7, \"reason\": \"holds the handle\"}".into()),
+    ])
+    .expect("server");
+    let out = tempfile::tempdir().expect("tempdir");
+    let o = out.path().to_str().expect("utf8");
+    let judged = [
+        "--split",
+        "func-seen",
+        "--trials",
+        "2",
+        "--max-samples",
+        "1",
+        "--vlm-judge",
+        "--vlm-url",
+        server.base_url.as_str(),
+        "--vlm-model",
+        "judge-model",
+        "--vlm-backoff-s",
+        "0.01",
+        "--vlm-view-px",
+        "64",
+        "--out",
+        o,
+    ];
+    let r = eval(&judged);
+    assert!(
+        r.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    // One invalid answer retried, then one request per grasp.
+    assert_eq!(server.requests(), 3);
+    let body: serde_json::Value = serde_json::from_str(&server.bodies()[2]).expect("json");
+    let parts = body["messages"][0]["content"].as_array().expect("parts");
+    assert_eq!(parts.len(), 7, "prompt + six views");
+    let recs = records(out.path());
+    let rec = &recs[0];
+    assert!(
+        parts[0]["text"]
+            .as_str()
+            .is_some_and(|t| t.contains(rec["instruction"].as_str().expect("instruction"))),
+        "{}",
+        parts[0]
+    );
+    for g in rec["grasps"].as_array().expect("grasps") {
+        assert_eq!(g["judge_score"], 7.0, "{g}");
+    }
+    let run: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.path().join("run.json")).expect("run.json"),
+    )
+    .expect("json");
+    assert_eq!(
+        run["judge"],
+        format!("vlm:judge-model @ {}", server.base_url)
+    );
+    let md = std::fs::read_to_string(out.path().join("results.md")).expect("results.md");
+    assert!(md.contains("VLM 0–10 ↑") && md.contains("| 7.00 |"), "{md}");
+    // The judge is off by default; a resume without it into this folder is refused, and
+    // --vlm-judge without an endpoint is named.
+    let r = eval(
+        &judged[..6]
+            .iter()
+            .copied()
+            .chain(["--out", o])
+            .collect::<Vec<_>>(),
+    );
+    assert!(!r.status.success());
+    assert!(
+        String::from_utf8_lossy(&r.stderr).contains("run.json"),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    let r = bin()
+        .env_remove("OPENDEXGRASP_VLM_BASE_URL")
+        .env_remove("OPENDEXGRASP_VLM_MODEL")
+        .args(["eval", "--vlm-judge", "--out", o])
+        .output()
+        .expect("runs");
+    assert!(!r.status.success());
+    assert!(
+        String::from_utf8_lossy(&r.stderr).contains("--vlm-judge needs --vlm-url"),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
 }

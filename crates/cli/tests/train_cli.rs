@@ -187,6 +187,116 @@ fn train_runs_on_a_built_dataset_resumes_exactly_and_refuses_bad_input() {
 }
 
 #[test]
+fn ablations_change_their_setting_are_recorded_and_label_the_eval_row() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let ds = build_dataset(tmp.path());
+    let ds_s = ds.to_str().expect("utf-8 path");
+    let run = |name: &str, ablation: &str| -> (Output, PathBuf) {
+        let out = tmp.path().join(name);
+        let o = odg(&[
+            "train",
+            "--scale",
+            ds_s,
+            "--config",
+            "tiny",
+            "--steps-scale",
+            "1",
+            "--seed",
+            "5",
+            "--ablation",
+            ablation,
+            "--out",
+            out.to_str().expect("path"),
+        ]);
+        (o, out)
+    };
+    let json = |p: PathBuf| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(&p).expect("read")).expect("json")
+    };
+
+    // reduced-scale:0.5 keeps a seeded half of the coverage examples.
+    let (o, r) = run("reduced", "reduced-scale:0.5");
+    assert!(o.status.success(), "{}", text(&o));
+    let rec = json(r.join("run.json"));
+    let (kept, loaded) = (
+        rec["ablation"]["coverage_examples_kept"]
+            .as_u64()
+            .expect("kept"),
+        rec["ablation"]["coverage_examples_loaded"]
+            .as_u64()
+            .expect("loaded"),
+    );
+    assert!(
+        loaded >= 5 && kept == (loaded as f64 * 0.5).round() as u64,
+        "{rec}"
+    );
+    assert_eq!(rec["ablation"]["ablation"], "reduced-scale");
+    let label = json(r.join("checkpoint/ablation.json"));
+    assert_eq!(
+        label["label"], "reduced OpenDex-Scale scale (50% of the examples)",
+        "{label}"
+    );
+
+    // no-affordance: affordance loss weight and decoder learning rate 0, in the saved configs.
+    let (o, n) = run("noaff", "no-affordance");
+    assert!(o.status.success(), "{}", text(&o));
+    let model = json(n.join("checkpoint/model.json"));
+    assert_eq!(model["config"]["loss"]["affordance_weight"], 0.0, "{model}");
+    let rec = json(n.join("run.json"));
+    assert_eq!(
+        rec["config"]["train"]["learning_rates"]["affordance_decoder"], 0.0,
+        "{rec}"
+    );
+
+    // no-pretrained-text: the text encoder from random weights seeded by the run seed.
+    let (o, t) = run("notext", "no-pretrained-text");
+    assert!(o.status.success(), "{}", text(&o));
+    let model = json(t.join("checkpoint/model.json"));
+    assert_eq!(
+        model["config"]["encoder"]["text_init"],
+        serde_json::json!({"random": {"seed": 5}}),
+        "{model}"
+    );
+
+    // eval records the checkpoint's ablation and the report labels the row with it.
+    let ev = tmp.path().join("eval-noaff");
+    let o = odg(&[
+        "eval",
+        "--model",
+        n.join("checkpoint").to_str().expect("path"),
+        "--split",
+        "nonfunc-unseen",
+        "--trials",
+        "2",
+        "--max-samples",
+        "1",
+        "--out",
+        ev.to_str().expect("path"),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(
+        json(ev.join("run.json"))["ablation"],
+        "w/o affordance grounding"
+    );
+    let md = std::fs::read_to_string(ev.join("results.md")).expect("results.md");
+    assert!(
+        md.contains("| eval-noaff (w/o affordance grounding) | 1 |"),
+        "{md}"
+    );
+
+    // Bad names and fractions are named.
+    for (bad, needle) in [
+        ("no-vlm", "unknown ablation \"no-vlm\""),
+        ("reduced-scale:2", "outside (0, 1]"),
+        ("no-align:0.5", "only reduced-scale"),
+    ] {
+        let (o, _) = run("bad", bad);
+        assert!(!o.status.success(), "{bad}");
+        assert!(text(&o).contains(needle), "{bad}: {}", text(&o));
+    }
+}
+
+#[test]
 fn grasp_with_the_default_model_returns_ten_finite_grasps() {
     let model = odg_core::paths::repo_root().join("models/default");
     assert!(

@@ -53,6 +53,10 @@ pub enum EvalError {
         found: String,
         expected: String,
     },
+    /// The VLM judge could not be set up (bad endpoint settings, view size). Fix: see the
+    /// reason.
+    #[error("VLM judge: {0}")]
+    Judge(String),
     /// The number of trials is outside 1..=256. Fix: pass a count in that range.
     #[error("--trials {0}: expected 1 to 256 grasps per sample")]
     BadTrials(usize),

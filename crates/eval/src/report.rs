@@ -5,14 +5,18 @@
 //! grasps and failed samples counted as failures; SD (cm) the mean displacement over the
 //! paper-successful grasps; SR6 (%) the same for the six-direction protocol; style diversity
 //! the mean over samples; alignment (%) over all grasps (failures are not aligned); time the
-//! mean generation seconds per grasp.
+//! mean generation seconds per grasp; VLM (0–10) the mean judge score over the grasps the
+//! judge scored (a column only when some folder was run with `--vlm-judge`).
+//!
+//! A row is named after its folder, followed by the checkpoint's ablation label when the run
+//! recorded one (`run.json`'s `ablation`).
 
 use std::path::Path;
 
 use serde::Serialize;
 
 use crate::error::{EvalError, Result};
-use crate::run::{SampleRecord, read_results};
+use crate::run::{RunSettings, SampleRecord, read_results};
 use crate::samples::Group;
 
 /// Aggregated metrics of one method on one group.
@@ -29,6 +33,11 @@ pub struct GroupMetrics {
     pub style_diversity: Option<f64>,
     pub alignment_percent: Option<f64>,
     pub seconds_per_grasp: Option<f64>,
+    /// Mean VLM judge score (0–10) over the grasps it scored; `None` without a judge.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub judge_score: Option<f64>,
+    /// Grasps the judge scored (of `grasps`).
+    pub judged_grasps: usize,
 }
 
 fn mean(v: &[f64]) -> Option<f64> {
@@ -46,6 +55,7 @@ pub fn aggregate(records: &[&SampleRecord]) -> GroupMetrics {
         .filter(|g| g.paper_success)
         .filter_map(|g| g.paper_displacement_cm)
         .collect();
+    let judged: Vec<f64> = grasps.iter().filter_map(|g| g.judge_score).collect();
     GroupMetrics {
         samples: records.len(),
         failed_samples: records.iter().filter(|r| r.error.is_some()).count(),
@@ -76,6 +86,8 @@ pub fn aggregate(records: &[&SampleRecord]) -> GroupMetrics {
                 .filter_map(|r| r.seconds_per_grasp)
                 .collect::<Vec<_>>(),
         ),
+        judge_score: mean(&judged),
+        judged_grasps: judged.len(),
     }
 }
 
@@ -99,10 +111,16 @@ pub fn method_row(dir: &Path) -> Result<MethodRow> {
         return Err(EvalError::NoResults(dir.into()));
     }
     let records = read_results(&path)?;
-    let name = dir
+    let mut name = dir
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| dir.display().to_string());
+    let settings = std::fs::read_to_string(dir.join("run.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<RunSettings>(&t).ok());
+    if let Some(label) = settings.and_then(|s| s.ablation) {
+        name = format!("{name} ({label})");
+    }
     let groups = Group::ALL
         .iter()
         .map(|g| {
@@ -144,9 +162,15 @@ const TEX_COLS: [&str; 8] = [
     "s/grasp",
 ];
 
-fn cells(m: &Option<GroupMetrics>) -> Vec<String> {
+/// Whether any row has judge scores (then the tables get a VLM column).
+fn judged(rows: &[MethodRow]) -> bool {
+    rows.iter()
+        .any(|r| r.all.as_ref().is_some_and(|m| m.judged_grasps > 0))
+}
+
+fn cells(m: &Option<GroupMetrics>, judged: bool) -> Vec<String> {
     let f = |v: Option<f64>, d: usize| v.map_or("–".to_string(), |x| format!("{x:.d$}"));
-    match m {
+    let mut c = match m {
         None => vec!["–".into(); 8],
         Some(m) => vec![
             f(m.siv_cm3, 2),
@@ -158,19 +182,28 @@ fn cells(m: &Option<GroupMetrics>) -> Vec<String> {
             f(m.alignment_percent, 1),
             f(m.seconds_per_grasp, 3),
         ],
+    };
+    if judged {
+        c.push(f(m.as_ref().and_then(|m| m.judge_score), 2));
     }
+    c
 }
 
 /// The main table as markdown: one table per group (functional seen, functional unseen,
 /// non-functional seen, non-functional unseen), one row per method.
 pub fn markdown(rows: &[MethodRow]) -> String {
+    let judged = judged(rows);
+    let mut cols = COLS.to_vec();
+    if judged {
+        cols.push("VLM 0–10 ↑");
+    }
     let mut s = String::new();
     for (gi, g) in Group::ALL.iter().enumerate() {
         s.push_str(&format!(
             "### {}\n\n| method | samples | {} |\n|---|---|{}\n",
             g.name(),
-            COLS.join(" | "),
-            "---|".repeat(COLS.len())
+            cols.join(" | "),
+            "---|".repeat(cols.len())
         ));
         for r in rows {
             let m = &r.groups[gi].1;
@@ -185,7 +218,7 @@ pub fn markdown(rows: &[MethodRow]) -> String {
                 "| {} | {} | {} |\n",
                 r.name,
                 n,
-                cells(m).join(" | ")
+                cells(m, judged).join(" | ")
             ));
         }
         s.push('\n');
@@ -204,22 +237,33 @@ fn tex_escape(s: &str) -> String {
 /// The main table as LaTeX (booktabs): functional then non-functional blocks, each with seen
 /// and unseen column groups, as the paper lays it out.
 pub fn latex(rows: &[MethodRow]) -> String {
+    let judged = judged(rows);
+    let mut cols = TEX_COLS.to_vec();
+    if judged {
+        cols.push("VLM$\\uparrow$");
+    }
+    let k = cols.len();
     let mut s = String::new();
     for (title, gis) in [("Functional", [0usize, 1]), ("Non-functional", [2, 3])] {
         s.push_str(&format!(
             "% {title} categories\n\\begin{{tabular}}{{l{}}}\n\\toprule\n",
-            "c".repeat(16)
+            "c".repeat(2 * k)
         ));
-        s.push_str(&format!(" & \\multicolumn{{8}}{{c}}{{{title} seen}} & \\multicolumn{{8}}{{c}}{{{title} unseen}} \\\\\n"));
-        s.push_str("\\cmidrule(lr){2-9}\\cmidrule(lr){10-17}\n");
+        s.push_str(&format!(" & \\multicolumn{{{k}}}{{c}}{{{title} seen}} & \\multicolumn{{{k}}}{{c}}{{{title} unseen}} \\\\\n"));
+        s.push_str(&format!(
+            "\\cmidrule(lr){{2-{}}}\\cmidrule(lr){{{}-{}}}\n",
+            k + 1,
+            k + 2,
+            2 * k + 1
+        ));
         s.push_str(&format!(
             "Method & {} & {} \\\\\n\\midrule\n",
-            TEX_COLS.join(" & "),
-            TEX_COLS.join(" & ")
+            cols.join(" & "),
+            cols.join(" & ")
         ));
         for r in rows {
-            let mut c = cells(&r.groups[gis[0]].1);
-            c.extend(cells(&r.groups[gis[1]].1));
+            let mut c = cells(&r.groups[gis[0]].1, judged);
+            c.extend(cells(&r.groups[gis[1]].1, judged));
             let c: Vec<String> = c
                 .into_iter()
                 .map(|x| if x == "–" { "--".into() } else { x })
@@ -237,7 +281,7 @@ pub fn latex(rows: &[MethodRow]) -> String {
 
 /// Cells of the ablation table: SIV, PD, SD, SR, Div over all splits, alignment over the
 /// functional splits; with `time`, seconds per grasp (the pose-generation table).
-fn summary_cells(r: &MethodRow, time: bool) -> Vec<String> {
+fn summary_cells(r: &MethodRow, time: bool, judged: bool) -> Vec<String> {
     let f = |v: Option<f64>, d: usize| v.map_or("–".to_string(), |x| format!("{x:.d$}"));
     let a = r.all.as_ref();
     let mut c = vec![
@@ -248,31 +292,40 @@ fn summary_cells(r: &MethodRow, time: bool) -> Vec<String> {
         f(a.and_then(|m| m.style_diversity), 3),
         f(r.functional.as_ref().and_then(|m| m.alignment_percent), 1),
     ];
+    if judged {
+        c.push(f(r.functional.as_ref().and_then(|m| m.judge_score), 2));
+    }
     if time {
         c.push(f(a.and_then(|m| m.seconds_per_grasp), 3));
     }
     c
 }
 
-const SUMMARY_COLS: [&str; 7] = [
+const SUMMARY_COLS: [&str; 6] = [
     "SIV cm³ ↓",
     "PD cm ↓",
     "SD cm ↓",
     "SR % ↑",
     "Div ↑",
     "Align % (func) ↑",
-    "Time s ↓",
 ];
 
 /// The ablation table (paper Table 3 layout: one row per folder, metrics pooled over the four
 /// splits, alignment over the functional ones) and, with `time`, the pose-generation table
 /// (paper Table 7: the same plus seconds per grasp), as markdown.
 pub fn markdown_summary(rows: &[MethodRow], time: bool) -> String {
-    let n = if time { 7 } else { 6 };
+    let judged = judged(rows);
+    let mut cols = SUMMARY_COLS.to_vec();
+    if judged {
+        cols.push("VLM 0–10 (func) ↑");
+    }
+    if time {
+        cols.push("Time s ↓");
+    }
     let mut s = format!(
         "| method | samples | {} |\n|---|---|{}\n",
-        SUMMARY_COLS[..n].join(" | "),
-        "---|".repeat(n)
+        cols.join(" | "),
+        "---|".repeat(cols.len())
     );
     for r in rows {
         let samples = r.all.as_ref().map_or(0, |m| m.samples);
@@ -280,7 +333,7 @@ pub fn markdown_summary(rows: &[MethodRow], time: bool) -> String {
             "| {} | {} | {} |\n",
             r.name,
             samples,
-            summary_cells(r, time).join(" | ")
+            summary_cells(r, time, judged).join(" | ")
         ));
     }
     s
@@ -296,6 +349,10 @@ pub fn latex_summary(rows: &[MethodRow], time: bool) -> String {
         "Style Div.$\\uparrow$",
         "Align(\\%)$\\uparrow$",
     ];
+    let judged = judged(rows);
+    if judged {
+        cols.push("VLM$\\uparrow$");
+    }
     if time {
         cols.push("Time (s)$\\downarrow$");
     }
@@ -305,7 +362,7 @@ pub fn latex_summary(rows: &[MethodRow], time: bool) -> String {
         cols.join(" & ")
     );
     for r in rows {
-        let c: Vec<String> = summary_cells(r, time)
+        let c: Vec<String> = summary_cells(r, time, judged)
             .into_iter()
             .map(|x| if x == "–" { "--".into() } else { x })
             .collect();
@@ -383,6 +440,8 @@ mod tests {
             paper_displacement_cm: Some(disp),
             six_dir_success: six,
             error: None,
+            judge_score: None,
+            judge_error: None,
         }
     }
 
@@ -459,5 +518,66 @@ mod tests {
         let tex = latex(&[row]);
         assert!(tex.contains("odg\\_model & 3.00 & 0.50 & 25.0"), "{tex}");
         assert!(tex.contains("Functional seen") && tex.contains("Non-functional unseen"));
+    }
+
+    #[test]
+    fn judge_scores_add_a_column_and_an_ablation_labels_its_row() {
+        let dir = tempfile::tempdir().expect("tempdir");
+        let run = dir.path().join("no-aff");
+        std::fs::create_dir_all(&run).expect("mkdir");
+        let settings = RunSettings {
+            source: "ckpt".into(),
+            trials: 2,
+            seed: 0,
+            squeeze: true,
+            ablation: Some("w/o affordance grounding".into()),
+            judge: Some("judge-model @ http://127.0.0.1:1/v1".into()),
+        };
+        std::fs::write(
+            run.join("run.json"),
+            serde_json::to_string(&settings).expect("json"),
+        )
+        .expect("write");
+        let mut scored = grasp(true, 1.0, true, true, 2.0);
+        scored.judge_score = Some(8.0);
+        let mut unscored = grasp(false, 30.0, false, false, 4.0);
+        unscored.judge_error = Some("no valid score after 2 attempts".into());
+        let rec = record("a", vec![scored, unscored], None);
+        std::fs::write(
+            run.join("results.jsonl"),
+            format!("{}\n", serde_json::to_string(&rec).expect("json")),
+        )
+        .expect("write");
+        let row = method_row(&run).expect("row");
+        assert_eq!(row.name, "no-aff (w/o affordance grounding)");
+        let all = row.all.as_ref().expect("pooled");
+        assert_eq!(
+            (all.judge_score, all.judged_grasps),
+            (Some(8.0), 1),
+            "the mean is over the scored grasps only"
+        );
+        let md = markdown_all(std::slice::from_ref(&row));
+        assert!(
+            md.contains("VLM 0–10 ↑") && md.contains("VLM 0–10 (func) ↑"),
+            "{md}"
+        );
+        assert!(
+            md.contains("| 50.0 | 0.100 | 8.00 |"),
+            "main table: alignment, time, judge: {md}"
+        );
+        assert!(md.contains("| 50.0 | 8.00 | 0.100 |"), "pose table: {md}");
+        let tex = latex_all(std::slice::from_ref(&row));
+        assert!(
+            tex.contains("\\multicolumn{9}{c}{Functional seen}") && tex.contains("VLM$\\uparrow$"),
+            "{tex}"
+        );
+        // Without a judge the tables keep their columns.
+        let mut plain = row.clone();
+        for m in plain.all.iter_mut().chain(plain.functional.iter_mut()) {
+            m.judge_score = None;
+            m.judged_grasps = 0;
+        }
+        let md = markdown_all(&[plain]);
+        assert!(!md.contains("VLM"), "{md}");
     }
 }

@@ -37,6 +37,21 @@ pub trait GraspSource {
     ) -> std::result::Result<Vec<ParsedGrasp>, String>;
 }
 
+/// Scores grasps perceptually (the optional VLM judge, [`crate::judge`]): 0–10 for one grasp
+/// of a sample, from renders and the instruction.
+pub trait GraspJudge {
+    /// What is recorded in `run.json` (model and endpoint).
+    fn name(&self) -> String;
+    /// The score of grasp `index` of `sample` (object frame), in [0, 10]; an error names why
+    /// none came (recorded with the grasp; the grasp then has no score).
+    fn score(
+        &self,
+        sample: &Sample,
+        index: usize,
+        grasp: &GraspAction,
+    ) -> std::result::Result<f64, String>;
+}
+
 /// Settings of a run (`run.json`); a resume must match them.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -50,6 +65,13 @@ pub struct RunSettings {
     /// The source gives every grasp the paper's squeezing refinement as its simulation squeeze
     /// target (recorded here; applied by the [`GraspSource`]).
     pub squeeze: bool,
+    /// The checkpoint's ablation (`checkpoint/ablation.json` of `opendexgrasp train
+    /// --ablation`: its row label), if it was trained under one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ablation: Option<String>,
+    /// The VLM judge that scored every grasp ([`GraspJudge::name`]), if one did.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub judge: Option<String>,
 }
 
 /// One grasp's results.
@@ -66,6 +88,12 @@ pub struct GraspRecord {
     pub six_dir_success: bool,
     /// Why metrics or simulation failed for this grasp (a failure in every rate).
     pub error: Option<String>,
+    /// The VLM judge's score, 0–10 (runs with a judge only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub judge_score: Option<f64>,
+    /// Why the judge gave no score for this grasp (runs with a judge only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub judge_error: Option<String>,
 }
 
 /// One sample's results (one line of `results.jsonl`).
@@ -183,6 +211,7 @@ fn panic_text(p: Box<dyn std::any::Any + Send>) -> String {
 
 fn eval_sample(
     source: &mut dyn GraspSource,
+    judge: Option<&dyn GraspJudge>,
     hand: &EvalHand,
     ctx: &ObjectCtx,
     sample: &Sample,
@@ -207,12 +236,17 @@ fn eval_sample(
     let actions: Vec<GraspAction> = parsed.iter().map(|p| p.grasp).collect();
     let sims = sim.evaluate_batch(&parsed, Protocol::Both);
     let mut grasps = Vec::with_capacity(actions.len());
-    for (a, s) in actions.iter().zip(&sims) {
+    for (i, (a, s)) in actions.iter().zip(&sims).enumerate() {
         let geometry = hand.measure(mo, &config, a, &sample.target, &sample.avoid_parts);
         let error = match (&geometry, &s.error) {
             (Err(g), _) => Some(format!("metrics: {g}")),
             (_, Some(e)) => Some(format!("simulation: {e}")),
             _ => None,
+        };
+        let (judge_score, judge_error) = match judge.map(|j| j.score(sample, i, a)) {
+            None => (None, None),
+            Some(Ok(v)) => (Some(v), None),
+            Some(Err(e)) => (None, Some(e)),
         };
         grasps.push(GraspRecord {
             action: a.to_vec(),
@@ -221,6 +255,8 @@ fn eval_sample(
             paper_displacement_cm: s.paper.as_ref().map(|p| p.displacement_m * 100.0),
             six_dir_success: s.six_dir_success(),
             error,
+            judge_score,
+            judge_error,
         });
     }
     let diversity = style_diversity(&actions)?;
@@ -231,6 +267,19 @@ fn eval_sample(
 /// bar on stderr (hidden when it is not a terminal).
 pub fn run_eval(
     source: &mut dyn GraspSource,
+    samples: &[Sample],
+    settings: &RunSettings,
+    out_dir: &Path,
+    progress: bool,
+) -> Result<RunOutcome> {
+    run_eval_judged(source, None, samples, settings, out_dir, progress)
+}
+
+/// [`run_eval`] with an optional perceptual judge scoring every grasp (`settings.judge`
+/// should name it, so a resume with another judge is refused).
+pub fn run_eval_judged(
+    source: &mut dyn GraspSource,
+    judge: Option<&dyn GraspJudge>,
     samples: &[Sample],
     settings: &RunSettings,
     out_dir: &Path,
@@ -301,7 +350,7 @@ pub fn run_eval(
         let seed = settings.seed ^ fnv1a(&sample.key);
         let c = ctx.as_ref().expect("set above");
         let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            eval_sample(source, &hand, c, sample, settings, seed)
+            eval_sample(source, judge, &hand, c, sample, settings, seed)
         }));
         let r = match r {
             Ok(r) => r,
@@ -399,6 +448,8 @@ mod tests {
             trials: 2,
             seed: 3,
             squeeze: false,
+            ablation: None,
+            judge: None,
         };
         let mut src = FarAway {
             panic_on: Some(samples[1].key.clone()),

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 use clap::Subcommand;
 use odg_core::grasp_file::ParsedGrasp;
-use odg_eval::run::{GraspSource, RunSettings, run_eval};
+use odg_eval::run::{GraspJudge, GraspSource, RunSettings, run_eval_judged};
 use odg_eval::samples::Sample;
 use odg_eval::samples::{SplitSel, build_samples, default_instructions, read_instructions};
 
@@ -68,12 +68,76 @@ struct RunArgs {
     /// Base seed of the sampler.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Evaluate only the first N samples (quick checks).
+    /// Evaluate only the first N samples (quick checks; after --sample-every).
     #[arg(long)]
     max_samples: Option<usize>,
+    /// Keep every K-th sample of the split (samples 0, K, 2K, ...: a subset spread over the
+    /// split's categories, for runs that cannot afford every sample).
+    #[arg(long, value_name = "K")]
+    sample_every: Option<usize>,
     /// Do not give the grasps the paper's squeezing refinement in simulation.
     #[arg(long)]
     no_squeeze: bool,
+    /// Also score every grasp 0–10 with a VLM judge (off by default): the grasp views (palm,
+    /// back, finger) and the object views (front, side, top) with the instruction, through the
+    /// OpenAI-compatible chat API; per-grasp scores in results.jsonl, means in the tables.
+    #[arg(long)]
+    vlm_judge: bool,
+    /// The judge's API base URL, e.g. http://127.0.0.1:8000/v1 (env OPENDEXGRASP_VLM_BASE_URL).
+    #[arg(long, value_name = "URL", alias = "vlm-base-url")]
+    vlm_url: Option<String>,
+    /// The judge's model name (env OPENDEXGRASP_VLM_MODEL).
+    #[arg(long)]
+    vlm_model: Option<String>,
+    /// The judge's API key (env OPENDEXGRASP_VLM_API_KEY; none sends no Authorization header).
+    #[arg(long)]
+    vlm_api_key: Option<String>,
+    /// Per-request timeout of the judge, seconds.
+    #[arg(long, default_value_t = 120.0)]
+    vlm_timeout_s: f64,
+    /// Judge requests per grasp in all.
+    #[arg(long, default_value_t = 5)]
+    vlm_max_attempts: u32,
+    /// First retry backoff of the judge, seconds (doubles per retry, capped at 30 s).
+    #[arg(long, default_value_t = 1.0)]
+    vlm_backoff_s: f64,
+    /// Side of the six views sent to the judge, pixels.
+    #[arg(long, default_value_t = odg_eval::judge::JUDGE_VIEW_PX)]
+    vlm_view_px: u32,
+    /// PEM file of the CA an https judge endpoint's certificate must chain to.
+    #[arg(long, value_name = "PEM")]
+    vlm_ca_cert: Option<PathBuf>,
+}
+
+/// The VLM judge of `--vlm-judge` (flags, else the annotator's environment variables).
+fn make_judge(a: &RunArgs) -> Result<Option<odg_eval::judge::VlmJudge>> {
+    use odg_annotate::vlm::{ENV_API_KEY, ENV_BASE_URL, ENV_MODEL, VlmConfig};
+    let env = |name: &str| std::env::var(name).ok().filter(|v| !v.trim().is_empty());
+    if !a.vlm_judge {
+        if a.vlm_url.is_some() || a.vlm_model.is_some() {
+            bail!("--vlm-url / --vlm-model need --vlm-judge (the judge is off by default)");
+        }
+        return Ok(None);
+    }
+    let (Some(url), Some(model)) = (
+        a.vlm_url.clone().or_else(|| env(ENV_BASE_URL)),
+        a.vlm_model.clone().or_else(|| env(ENV_MODEL)),
+    ) else {
+        bail!("--vlm-judge needs --vlm-url (or {ENV_BASE_URL}) and --vlm-model (or {ENV_MODEL})");
+    };
+    let mut c = VlmConfig::new(
+        &url,
+        &model,
+        a.vlm_api_key.clone().or_else(|| env(ENV_API_KEY)),
+    );
+    c.timeout_s = a.vlm_timeout_s;
+    c.max_attempts = a.vlm_max_attempts;
+    c.backoff_base_s = a.vlm_backoff_s;
+    c.backoff_max_s = c.backoff_max_s.max(a.vlm_backoff_s);
+    c.ca_cert_pem = a.vlm_ca_cert.clone();
+    Ok(Some(
+        odg_eval::judge::VlmJudge::try_new(c, a.vlm_view_px).context("--vlm-judge settings")?,
+    ))
 }
 
 #[derive(clap::Args, Debug)]
@@ -159,6 +223,12 @@ fn evaluate(a: RunArgs) -> Result<()> {
         None => default_instructions(&pool),
     };
     let mut samples = build_samples(&pool, split, &instructions);
+    if let Some(k) = a.sample_every {
+        if k == 0 {
+            bail!("--sample-every 0: expected K >= 1 (1 keeps every sample)");
+        }
+        samples = samples.into_iter().step_by(k).collect();
+    }
     if let Some(n) = a.max_samples {
         if n == 0 {
             bail!("--max-samples 0: expected at least 1 (leave it out for every sample)");
@@ -172,12 +242,15 @@ fn evaluate(a: RunArgs) -> Result<()> {
         );
     }
     let squeeze = !a.no_squeeze;
+    let judge = make_judge(&a)?;
     let mut source = make_source(&a, squeeze)?;
     let settings = RunSettings {
         source: source.name(),
         trials: a.trials,
         seed: a.seed,
         squeeze,
+        ablation: checkpoint_ablation(&a)?,
+        judge: judge.as_ref().map(|j| j.name()),
     };
     eprintln!(
         "{} samples × {} trials ({} split); results in {}",
@@ -186,8 +259,15 @@ fn evaluate(a: RunArgs) -> Result<()> {
         a.split,
         out.display()
     );
-    let outcome =
-        run_eval(source.as_mut(), &samples, &settings, &out, true).context("evaluating")?;
+    let outcome = run_eval_judged(
+        source.as_mut(),
+        judge.as_ref().map(|j| j as &dyn GraspJudge),
+        &samples,
+        &settings,
+        &out,
+        true,
+    )
+    .context("evaluating")?;
     eprintln!(
         "{} samples evaluated, {} already done; results in {}",
         outcome.evaluated,
@@ -198,6 +278,33 @@ fn evaluate(a: RunArgs) -> Result<()> {
         odg_eval::report::write_report(&[out.as_path()], &out).context("writing the tables")?;
     print!("{}", odg_eval::report::markdown_all(&rows));
     Ok(())
+}
+
+/// The ablation label of an OpenDexGrasp checkpoint trained with `train --ablation`
+/// (`ablation.json` beside its weights), for `ours` and `affopt`.
+fn checkpoint_ablation(a: &RunArgs) -> Result<Option<String>> {
+    if a.method == "dgn2" {
+        return Ok(None);
+    }
+    let dir = a
+        .model
+        .clone()
+        .unwrap_or_else(|| odg_core::paths::repo_root().join("models/default"));
+    let path = dir.join(super::train::ABLATION_FILE);
+    if !path.exists() {
+        return Ok(None);
+    }
+    let text =
+        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    let v: serde_json::Value =
+        serde_json::from_str(&text).with_context(|| format!("{}: not JSON", path.display()))?;
+    match v["label"].as_str() {
+        Some(l) => Ok(Some(l.to_string())),
+        None => bail!(
+            "{}: no \"label\" string (written by `opendexgrasp train --ablation`)",
+            path.display()
+        ),
+    }
 }
 
 /// The grasp source of `--method`, loaded from `--model` (or the method's default folder).

@@ -449,6 +449,7 @@ pub fn run(a: Args) -> Result<()> {
             resume: true,
             stop_after: None,
             splits: vec!["train".into()],
+            ablation: None,
         };
         super::train::train_run(&args)?;
         Ok(last_losses(&train_dir.join("metrics.jsonl"))?)

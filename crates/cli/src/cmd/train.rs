@@ -6,6 +6,7 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
+use odg_baselines::ablation::AblationSpec;
 use odg_train::config::{StageConfig, TrainConfig};
 use odg_train::data::{LoadOptions, LoadReport, load_examples};
 use odg_train::odg_model::config::OdgModelConfig;
@@ -63,7 +64,18 @@ pub struct Args {
     /// Splits of the datasets that are trained on (comma-separated).
     #[arg(long, default_value = "train", value_delimiter = ',')]
     pub splits: Vec<String>,
+    /// One of the paper's ablations (Table 3): `no-affordance` (affordance loss weight 0, the
+    /// decoder untrained), `no-align` (no alignment stage), `reduced-scale[:FRACTION]` (a
+    /// seeded share of the coverage examples, default 0.1), `no-pretrained-text` (the text
+    /// encoder from seeded random weights). Recorded in OUT/run.json and
+    /// OUT/checkpoint/ablation.json, which `eval` reads to label the row.
+    #[arg(long, value_name = "NAME")]
+    pub ablation: Option<String>,
 }
+
+/// `OUT/checkpoint/ablation.json`: which ablation a checkpoint was trained under (`eval`
+/// records it and `eval report` labels the row with it).
+pub const ABLATION_FILE: &str = "ablation.json";
 
 /// A `--config FILE.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -133,6 +145,23 @@ struct RunRecord<'a> {
     config: &'a RunConfig,
     scale: LoadReport,
     align: Vec<LoadReport>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    ablation: Option<AblationRecord>,
+}
+
+/// The ablation part of `run.json` and `checkpoint/ablation.json`.
+#[derive(Debug, Clone, Serialize)]
+struct AblationRecord {
+    /// The `--ablation` value.
+    spec: String,
+    /// The parsed ablation (name and kept share).
+    #[serde(flatten)]
+    parsed: AblationSpec,
+    /// The row label (`eval report`).
+    label: String,
+    /// Coverage examples trained on / loaded (`reduced-scale`; equal otherwise).
+    coverage_examples_kept: usize,
+    coverage_examples_loaded: usize,
 }
 
 /// Trains as `a` says; returns the checkpoint folder.
@@ -164,6 +193,16 @@ pub fn train_run(a: &Args) -> Result<PathBuf> {
         rc.train.alignment.steps = 0;
         rc.train.alignment.warmup_steps = 0;
     }
+    let ablation = match &a.ablation {
+        Some(spec) => {
+            let parsed = AblationSpec::try_parse(spec).context("--ablation")?;
+            let setup = parsed.apply(&rc.train, &rc.model).context("--ablation")?;
+            rc.train = setup.train;
+            rc.model = setup.model;
+            Some((spec.clone(), parsed, setup.scale_fraction))
+        }
+        None => None,
+    };
     rc.train.validate().context("--config")?;
     rc.model
         .validate()
@@ -182,8 +221,29 @@ pub fn train_run(a: &Args) -> Result<PathBuf> {
     let options = LoadOptions {
         splits: a.splits.clone(),
     };
-    let (coverage, scale_report) = load_examples(&a.scale, &shape, &options)
+    let (mut coverage, scale_report) = load_examples(&a.scale, &shape, &options)
         .with_context(|| format!("--scale {}", a.scale.display()))?;
+    let loaded = coverage.len();
+    let fraction = ablation.as_ref().map_or(1.0, |(_, _, f)| *f);
+    if fraction < 1.0 {
+        // Seeded by the run seed, so a resume keeps the same examples (and the trainer's
+        // data fingerprint refuses a resume that would not).
+        let keep = odg_baselines::ablation::subsample(coverage.len(), fraction, rc.train.seed);
+        let mut all: Vec<Option<_>> = coverage.into_iter().map(Some).collect();
+        coverage = keep.iter().filter_map(|&i| all[i].take()).collect();
+        eprintln!(
+            "train: --ablation: {} of {} coverage examples kept (share {fraction})",
+            coverage.len(),
+            loaded
+        );
+    }
+    let ablation_record = ablation.map(|(spec, parsed, _)| AblationRecord {
+        label: parsed.label(),
+        spec,
+        parsed,
+        coverage_examples_kept: coverage.len(),
+        coverage_examples_loaded: loaded,
+    });
     if coverage.is_empty() && rc.train.coverage.steps > 0 {
         bail!(
             "--scale {}: no examples in splits {:?} ({} rows, {} without instructions): annotate the shards before `dataset build`",
@@ -224,6 +284,7 @@ pub fn train_run(a: &Args) -> Result<PathBuf> {
         config: &rc,
         scale: scale_report,
         align: align_report,
+        ablation: ablation_record.clone(),
     };
     let run_path = a.out.join("run.json");
     std::fs::write(&run_path, serde_json::to_string_pretty(&record)?)
@@ -263,6 +324,13 @@ pub fn train_run(a: &Args) -> Result<PathBuf> {
         },
     )
     .with_context(|| format!("training into {}", a.out.display()))?;
+    // The trainer replaces the checkpoint folder at every save, so the label is written after
+    // the last one (a killed run gets it when its --resume finishes).
+    if let Some(rec) = &ablation_record {
+        let path = outcome.checkpoint_dir.join(ABLATION_FILE);
+        std::fs::write(&path, serde_json::to_string_pretty(rec)?)
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
     match &outcome.last {
         Some(l) => println!(
             "step {} / {} ({}): loss {:.4} (action {:.4}, affordance {}) -> {}",
