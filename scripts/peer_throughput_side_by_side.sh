@@ -6,12 +6,14 @@
 # Usage (from anywhere; paths below are the defaults):
 #   scripts/peer_throughput_side_by_side.sh [--dgb /tmp/dgb_src] [--python /tmp/npyvenv/bin/python]
 #       [--data ../shared/peer/dexgraspbench-example] [--limit N] [--modes "exact settled"]
-#       [--out /tmp/peer_side_by_side] [--no-build]
+#       [--out /tmp/peer_side_by_side] [--no-build] [--bin target/release/opendexgrasp]
 #
 # --dgb: a DexGraspBench checkout (e.g. `git archive` of github.com/JYChen18/DexGraspBench);
 # --python: a Python with DexGraspBench's dependencies and the MuJoCo 3.17.0 wheel (setup in
 #   the header of scripts/dexgraspbench_peer_baseline.py);
 # --limit N: N grasps spread over the file, the same N for both (default: all 400);
+# --bin: the opendexgrasp binary to time (default: the release build, built first unless
+#   --no-build or --bin is given);
 # --modes: which of this project's modes to run: `exact` (the default protocol) and/or
 #   `settled` (`--settled-stop`); the order is: ours (first mode), the peer, ours (other modes).
 # The machine's own CPU use outside the measured command is printed for every run (from
@@ -26,6 +28,7 @@ limit=""
 modes="exact settled"
 out=/tmp/peer_side_by_side
 build=1
+bin=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --dgb) dgb="$2"; shift 2 ;;
@@ -35,7 +38,8 @@ while [ $# -gt 0 ]; do
     --modes) modes="$2"; shift 2 ;;
     --out) out="$2"; shift 2 ;;
     --no-build) build=0; shift ;;
-    -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
+    --bin) bin="$(cd "$(dirname "$2")" && pwd)/$(basename "$2")"; build=0; shift 2 ;;
+    -h|--help) sed -n '2,22p' "$0"; exit 0 ;;
     *) echo "unknown argument: $1 (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -56,7 +60,7 @@ cd "$repo"
 if [ "$build" = 1 ]; then
   cargo build --release -p opendexgrasp
 fi
-bin="$repo/target/release/opendexgrasp"
+[ -n "$bin" ] || bin="$repo/target/release/opendexgrasp"
 [ -x "$bin" ] || fail "$bin is missing (build it: cargo build --release -p opendexgrasp)"
 
 # CPU seconds of the whole machine so far (user+nice+system+irq+softirq+steal), from /proc/stat.
