@@ -33,7 +33,10 @@ pub enum ContactMode {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct OptimizerConfig {
-    /// Iterations per candidate (default 400; DexGraspNet runs 6000).
+    /// Iterations per candidate (default 800; DexGraspNet runs 6000). With the decays below
+    /// the step has shrunk to ~3e-5 of its start by the end: more iterations at the same
+    /// decay periods change nothing, slower decay over more iterations converges more
+    /// candidates (measured in `docs/SYNTH.md`).
     pub iterations: usize,
     /// How contacts are chosen (default nearest-per-finger).
     pub contact_mode: ContactMode,
@@ -45,11 +48,11 @@ pub struct OptimizerConfig {
     pub step_size: f64,
     /// Step multipliers for translation, rotation (6D) and joints (default 1, 1, 1).
     pub step_scale: [f64; 3],
-    /// Step decay factor and period in iterations (default 0.95 every 4; DexGraspNet: every 50
+    /// Step decay factor and period in iterations (default 0.95 every 8; DexGraspNet: every 50
     /// of 6000).
     pub step_decay: f64,
     pub step_decay_every: usize,
-    /// Initial temperature of the Metropolis test, decay and period (default 18, 0.95 every 2;
+    /// Initial temperature of the Metropolis test, decay and period (default 18, 0.95 every 4;
     /// DexGraspNet: every 30 of 6000).
     pub temperature: f64,
     pub temperature_decay: f64,
@@ -67,17 +70,17 @@ pub struct OptimizerConfig {
 impl Default for OptimizerConfig {
     fn default() -> Self {
         OptimizerConfig {
-            iterations: 400,
+            iterations: 800,
             contact_mode: ContactMode::NearestPerFinger,
             num_contacts: 4,
             reselect_every: 10,
             step_size: 0.005,
             step_scale: [1.0, 1.0, 1.0],
             step_decay: 0.95,
-            step_decay_every: 4,
+            step_decay_every: 8,
             temperature: 18.0,
             temperature_decay: 0.95,
-            temperature_decay_every: 2,
+            temperature_decay_every: 4,
             rmsprop_decay: 0.98,
             switch_probability: 0.5,
             contact_target_m: 0.0,
