@@ -454,3 +454,26 @@ fn qwen3_vl_odg_model_trains_samples_and_round_trips() {
     let err = loaded.encode(&minilm.observation).unwrap_err().to_string();
     assert!(err.contains("qwen3_vl_prompt"), "{err}");
 }
+
+#[test]
+fn qwen3_vl_parameter_count_from_the_config_matches_the_loaded_backbone() {
+    // The formula that sizes the 4B paper model, checked on a real (tiny) Qwen3-VL.
+    let device = Device::flex();
+    for trainable in [false, true] {
+        let config = qwen3_vl_config(trainable);
+        let model = OdgModel::try_new(&config, &device).unwrap();
+        let backbone = model.qwen3_vl.as_ref().unwrap().num_params();
+        let count = config.param_count();
+        let (expected, other) = if trainable {
+            (count.encoder_trainable, count.encoder_frozen)
+        } else {
+            (count.encoder_frozen, count.encoder_trainable)
+        };
+        assert_eq!(backbone, expected, "trainable {trainable}");
+        assert_eq!(other, 0);
+        assert_eq!(
+            model.num_params(),
+            backbone + count.pointnet + count.dit + count.affordance
+        );
+    }
+}
