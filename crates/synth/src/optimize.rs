@@ -65,6 +65,12 @@ pub struct OptimizerConfig {
     /// then to 0 (BODex: 1 cm until 60%; default 0 cm, i.e. off).
     pub contact_target_m: f64,
     pub target_until_fraction: f64,
+    /// Restart of stuck candidates: at this fraction of the iterations, a candidate whose
+    /// E_fc is still above `restart_above_force_closure` starts over from a fresh initial pose
+    /// (drawn from its own stream, so still deterministic), its step and temperature schedule
+    /// restarted, for the remaining iterations (default 0: never).
+    pub restart_at_fraction: f64,
+    pub restart_above_force_closure: f64,
 }
 
 impl Default for OptimizerConfig {
@@ -85,6 +91,8 @@ impl Default for OptimizerConfig {
             switch_probability: 0.5,
             contact_target_m: 0.0,
             target_until_fraction: 0.6,
+            restart_at_fraction: 0.0,
+            restart_above_force_closure: 5.0,
         }
     }
 }
@@ -140,6 +148,7 @@ pub struct Candidate {
     pub index: usize,
     /// The seed of the candidate's own random stream.
     pub stream_seed: u64,
+    /// The initial pose the final result started from (the fresh one after a restart).
     pub initial: GraspAction,
     pub action: GraspAction,
     /// The contact candidate indices at the end.
@@ -207,7 +216,7 @@ pub fn optimize_candidate<K: Kinematics>(
     index: usize,
 ) -> Result<Candidate, SynthError> {
     let mut rng = ChaCha8Rng::seed_from_u64(stream_seed);
-    let initial = sample_initial_action(&hand.geometry, hull, init, &mut rng);
+    let mut initial = sample_initial_action(&hand.geometry, hull, init, &mut rng);
     let n_cand = hand.geometry.contact_candidates.len();
     let nearest = config.contact_mode == ContactMode::NearestPerFinger
         && !hand.geometry.fingertip_groups.is_empty();
@@ -228,15 +237,32 @@ pub fn optimize_candidate<K: Kinematics>(
         evaluate(hand, object, weights, &action, &contacts, target_at(0))?;
     let mut mean_sq = [0.0f64; ACTION_DIM];
     let mut accepted = 0usize;
+    let restart_at =
+        (config.restart_at_fraction.clamp(0.0, 1.0) * config.iterations as f64).round() as usize;
+    // Iteration at which the current schedule started (moves on a restart).
+    let mut schedule_start = 0usize;
     for it in 0..config.iterations {
-        let step = config.step_size
-            * config
-                .step_decay
-                .powi((it / config.step_decay_every) as i32);
+        if restart_at > 0
+            && it == restart_at
+            && current.terms.force_closure > config.restart_above_force_closure
+        {
+            initial = sample_initial_action(&hand.geometry, hull, init, &mut rng);
+            action = initial;
+            contacts = if nearest {
+                nearest_contacts(hand, object, &action, target_at(it))?
+            } else {
+                draw_contacts(n_cand, config.num_contacts, &mut rng)
+            };
+            current = evaluate(hand, object, weights, &action, &contacts, target_at(it))?;
+            mean_sq = [0.0; ACTION_DIM];
+            schedule_start = it;
+        }
+        let k = it - schedule_start;
+        let step = config.step_size * config.step_decay.powi((k / config.step_decay_every) as i32);
         let temperature = config.temperature
             * config
                 .temperature_decay
-                .powi((it / config.temperature_decay_every) as i32);
+                .powi((k / config.temperature_decay_every) as i32);
         let target = target_at(it);
         let reselect = nearest && it > 0 && it % config.reselect_every == 0;
         if reselect {
@@ -416,6 +442,49 @@ mod tests {
             mean_dis < 0.5 * mean_dis0,
             "contact distance {mean_dis} m did not halve from {mean_dis0} m"
         );
+    }
+
+    #[test]
+    fn stuck_candidates_restart_from_a_fresh_pose_deterministically() {
+        let hand = SynthHand {
+            kinematics: TestHand::new(),
+            geometry: TestHand::new().geometry(),
+        };
+        let solid = SphereSolid {
+            center: Point3::origin(),
+            radius_m: 0.035,
+        };
+        let (object, hull) = sphere_setup(&solid);
+        let (w, init) = (EnergyWeights::default(), InitConfig::default());
+        let base = OptimizerConfig {
+            iterations: 60,
+            ..Default::default()
+        };
+        let run =
+            |c: &OptimizerConfig| optimize_batch(&hand, &object, &hull, &w, &init, c, 3, 0, 4);
+        let plain = run(&base).unwrap();
+        // A threshold nobody exceeds changes nothing.
+        let never = OptimizerConfig {
+            restart_at_fraction: 0.5,
+            restart_above_force_closure: f64::INFINITY,
+            ..base
+        };
+        assert_eq!(plain, run(&never).unwrap());
+        // Everyone restarts: fresh initial poses, the same ones on every run.
+        let always = OptimizerConfig {
+            restart_at_fraction: 0.5,
+            restart_above_force_closure: -1.0,
+            ..base
+        };
+        let restarted = run(&always).unwrap();
+        assert_eq!(restarted, run(&always).unwrap());
+        for (p, r) in plain.iter().zip(&restarted) {
+            assert_ne!(
+                p.initial, r.initial,
+                "candidate {} did not restart",
+                p.index
+            );
+        }
     }
 
     #[test]
