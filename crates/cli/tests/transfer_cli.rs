@@ -70,13 +70,34 @@ fn bad_demonstration_inputs_are_named() {
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains("teapot/huge"), "{err}");
+
+    let o = bin()
+        .args(["transfer", "demos", "--out"])
+        .arg(&out)
+        .args(["--pairs", "can/small", "--init", "sideways"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("sideways") && err.contains("use-part-normal"),
+        "{err}"
+    );
 }
 
 #[test]
 fn demos_then_transfer_writes_align_shards_and_resumes() {
+    let t0 = std::time::Instant::now();
+    let lap = |what: &str| eprintln!("{what}: {:.1} s", t0.elapsed().as_secs_f64());
     let dir = tempfile::tempdir().unwrap();
     let demos = dir.path().join("demos");
     let out = dir.path().join("align");
+    // One round of 8 candidates (odg-synth's settings through --synth-config).
+    let synth_cfg = dir.path().join("synth.json");
+    std::fs::write(
+        &synth_cfg,
+        r#"{"max_candidates_per_grasp": 8, "batch_size": 8}"#,
+    )
+    .unwrap();
     let o = bin()
         .args(["transfer", "demos", "--out"])
         .arg(&demos)
@@ -84,14 +105,18 @@ fn demos_then_transfer_writes_align_shards_and_resumes() {
             "--pairs",
             "can/small",
             "--per-pair",
-            "2",
+            "1",
             "--max-rounds",
             "1",
+            "--extra-rounds-when-empty",
+            "0",
+            "--synth-config",
         ])
+        .arg(&synth_cfg)
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    // `transfer demos` writes the pair's file and its yield; whether this small run (32
+    // `transfer demos` writes the pair's file and its yield; whether this small run (8
     // candidates) keeps any depends on the synthesis, so the transfer below does not rely on it.
     let file: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(demos.join("can__small.json")).unwrap())
@@ -102,28 +127,60 @@ fn demos_then_transfer_writes_align_shards_and_resumes() {
     .unwrap();
     let curated = file["demonstrations"].as_array().unwrap();
     assert_eq!(yielded["kept"].as_u64().unwrap() as usize, curated.len());
-    assert_eq!(yielded["candidates"], 32);
+    assert_eq!(yielded["candidates"], 8);
+    assert_eq!(yielded["synth_config"]["max_candidates_per_grasp"], 8);
+    assert_eq!(yielded["rounds"], 1);
+    // The yield says where the candidates were dropped (each once, at its first filter) and,
+    // when none was kept, why.
+    let f = &yielded["funnel"];
+    let n_of = |k: &str| f[k].as_u64().unwrap_or_else(|| panic!("funnel.{k}: {f}"));
+    assert_eq!(n_of("candidates"), 8);
+    assert_eq!(n_of("passed_energy"), n_of("depth") + n_of("passed_depth"));
+    assert_eq!(
+        n_of("passed_depth"),
+        n_of("use_part_share") + n_of("simulated")
+    );
+    assert_eq!(
+        n_of("simulated"),
+        n_of("sim_error") + n_of("paper") + n_of("six_direction") + n_of("passed_all")
+    );
+    assert_eq!(
+        yielded["kept"].as_u64().unwrap(),
+        n_of("passed_all").min(1),
+        "{yielded}"
+    );
+    assert_eq!(yielded["no_demo_reason"].is_string(), curated.is_empty());
+    assert!(
+        yielded["approach_sites"].as_u64().unwrap() >= 8,
+        "{yielded}"
+    );
     assert!(
         curated
             .iter()
             .all(|d| d["provenance"] == "curated-synthetic" && d["object_id"] == "can/005")
     );
-    // The transfer runs on an imported file: three hand poses placed against can/005
+    // The transfer runs on an imported file: two hand poses placed against can/005
     // (odg-data's fixtures, labelled as such), through the import format.
+    lap("transfer demos");
     let hand = odg_data::HandContext::try_shadow_default()
         .expect("the Shadow Hand: run bash scripts/setup");
     let object = odg_data::ObjectContext::try_new(
         odg_objects::ObjectPool::builtin().asset("can/005").unwrap(),
     )
     .unwrap();
-    let poses: Vec<serde_json::Value> = odg_data::fixtures::fixture_records(&hand, &object, 3)
-        .into_iter()
-        .take(3)
-        .map(|r| {
-            serde_json::json!({"object_id": "can/005", "pose": {"action": r.grasp.to_vec()},
-                "provenance": "test-fixture"})
-        })
-        .collect();
+    // Two of odg-data's fixture approaches (−x and +y; flexion 0.45 and 0.35; 2 mm clearance).
+    let poses: Vec<serde_json::Value> = [
+        (odg_core::math::Vec3::new(-1.0, 0.0, 0.0), 0.0, 0.45),
+        (odg_core::math::Vec3::new(0.0, 1.0, 0.0), 0.5, 0.35),
+    ]
+    .into_iter()
+    .map(|(d, roll, flex)| {
+        let a = odg_data::fixtures::approach_grasp(&hand, &object, d, roll, flex, 0.002);
+        serde_json::json!({"object_id": "can/005", "pose": {"action": a.to_vec()},
+            "provenance": "test-fixture"})
+    })
+    .collect();
+    lap("fixture poses");
     let n = poses.len();
     assert!(n >= 1);
     let demos = dir.path().join("imported");
@@ -134,7 +191,15 @@ fn demos_then_transfer_writes_align_shards_and_resumes() {
     )
     .unwrap();
     let cfg = dir.path().join("cfg.json");
-    std::fs::write(&cfg, r#"{"deepsdf": {"steps": 250, "batch": 2048}}"#).unwrap();
+    // Small settings (what is asserted is the bookkeeping, not the reconstruction quality):
+    // a narrower DeepSDF on fewer samples for fewer steps, a coarser reconstruction check,
+    // a shorter refinement; still Tink's 10 interpolation steps.
+    std::fs::write(
+        &cfg,
+        r#"{"samples": {"count": 2000}, "deepsdf": {"steps": 120, "batch": 1024, "hidden": 64, "layers": 3},
+            "reconstruction_cell_m": 0.008, "chamfer_points": 400, "refine": {"iterations": 60}}"#,
+    )
+    .unwrap();
     let run = || {
         bin()
             .args(["transfer", "--demos"])
@@ -147,6 +212,7 @@ fn demos_then_transfer_writes_align_shards_and_resumes() {
             .unwrap()
     };
     let o = run();
+    lap("transfer");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let m: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("align_manifest.json")).unwrap())
@@ -229,6 +295,7 @@ fn demos_then_transfer_writes_align_shards_and_resumes() {
     std::fs::remove_file(out.join("pairs").join("can__small.json")).unwrap();
     let o = run();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    lap("reruns");
     let again = report(&out);
     assert_eq!(again["deepsdf_reused"], true);
     assert_eq!(again["transfer_successes"], first["transfer_successes"]);

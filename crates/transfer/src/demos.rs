@@ -7,11 +7,18 @@
 //! contacts on the use part. Every such record is labelled `curated-synthetic`.
 
 use crate::error::TransferError;
-use odg_core::GraspAction;
-use odg_core::math::{Iso3, Point3, UnitQuat};
-use odg_synth::pipeline::{PreparedObject, SynthConfig, synthesize_object};
+use odg_core::grasp_file::ParsedGrasp;
+use odg_core::math::{Iso3, Point3, UnitQuat, Vec3};
+use odg_core::{ACTION_DIM, GraspAction};
+use odg_sim::Protocol;
+use odg_synth::init::{Hull, sample_initial_action};
+use odg_synth::optimize::{Candidate, candidate_stream_seed, optimize_batch, optimize_candidate};
+use odg_synth::pipeline::{PreparedObject, SynthConfig, grasp_contacts, pregrasp_and_squeeze};
 use odg_synth::shard::GraspRecord;
 use odg_synth::{Kinematics, SynthHand};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -111,6 +118,20 @@ pub fn read_demo_file(path: &Path, hand: &odg_hand::HandModel) -> Result<DemoFil
     Ok(file)
 }
 
+/// Where the initial hand poses of the curated demonstrations come from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DemoInit {
+    /// odg-synth's hull sampler on the convex hull of the use part's surface samples (the
+    /// earlier source: a thin handle's hull also has faces towards the rest of the object, so
+    /// many palms start inside it).
+    UsePartHull,
+    /// Per candidate, a use-part surface point with room along its outward normal (nothing of
+    /// the object within `approach_clearance_m` along it); the palm faces the point from the
+    /// standoff along that normal (odg-synth's cone jitter and roll).
+    UsePartNormal,
+}
+
 /// Strictness of the curated demonstrations.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -121,9 +142,23 @@ pub struct DemoConfig {
     pub max_penetration_depth_m: f64,
     /// Smallest share of contacts on the use part(s) (default 0.7).
     pub min_use_part_share: f64,
-    /// Synthesis rounds tried per pair (each `per_pair × max_candidates_per_grasp`
-    /// candidates) (default 3).
+    /// Synthesis rounds tried per pair, each `per_pair × max_candidates_per_grasp` candidates
+    /// (default 3).
     pub max_rounds: usize,
+    /// Further rounds for a pair that has kept none after `max_rounds` (default 1; bounded, and
+    /// recorded in [`CuratedDemos::rounds`]).
+    pub extra_rounds_when_empty: usize,
+    /// Initial poses (default [`DemoInit::UsePartNormal`]).
+    pub init: DemoInit,
+    /// Free distance required along a use-part point's normal for it to be an approach site,
+    /// metres (default 0.03).
+    pub approach_clearance_m: f64,
+    /// Replaces odg-synth's `init.joint_mean_fraction` for the demonstrations (default 0.35:
+    /// fingers half-closed, as around a handle; odg-synth's 0.15 starts them nearly open).
+    pub init_joint_mean_fraction: f64,
+    /// Replaces odg-synth's `init.standoff_m`, metres (default 0.01–0.025: the palm starts
+    /// near the use part; odg-synth's 0.01–0.04).
+    pub init_standoff_m: [f64; 2],
 }
 
 impl Default for DemoConfig {
@@ -133,30 +168,240 @@ impl Default for DemoConfig {
             max_penetration_depth_m: 0.001,
             min_use_part_share: 0.7,
             max_rounds: 3,
+            extra_rounds_when_empty: 1,
+            init: DemoInit::UsePartNormal,
+            approach_clearance_m: 0.03,
+            init_joint_mean_fraction: 0.35,
+            init_standoff_m: [0.01, 0.025],
         }
+    }
+}
+
+/// The parts a category's demonstrations aim at: its use-role parts, or all of its parts when
+/// it has none (the non-functional categories — a ball, a box — have only neutral parts: the
+/// whole object is the target, and the 70 % rule holds trivially there).
+pub fn demo_target_parts(category: &odg_objects::CategoryInfo) -> Vec<String> {
+    let use_parts: Vec<String> = category
+        .parts
+        .iter()
+        .filter(|p| p.role == odg_objects::PartRole::Use)
+        .map(|p| p.name.clone())
+        .collect();
+    if use_parts.is_empty() {
+        category.parts.iter().map(|p| p.name.clone()).collect()
+    } else {
+        use_parts
     }
 }
 
 /// Share of a record's contacts on the named parts.
 pub fn share_on(record: &GraspRecord, parts: &[String]) -> f64 {
-    record
-        .contact_parts
+    share_of(&record.contact_parts, &record.contact_shares, parts)
+}
+
+fn share_of(contact_parts: &[String], shares: &[f64], parts: &[String]) -> f64 {
+    contact_parts
         .iter()
-        .zip(&record.contact_shares)
+        .zip(shares)
         .filter(|(p, _)| parts.contains(p))
         .map(|(_, s)| s)
         .sum()
 }
 
-/// Curated demonstrations of one representative instance and the count of candidates tried.
+/// Where the candidates of one pair were dropped, in filter order: energies (E_fc and E_dis,
+/// each counted), penetration depth, use-part share (checked before simulation, which is the
+/// costly step), then MuJoCo: the paper's protocol, then six-direction on what held. Each
+/// candidate is counted at the first filter that drops it (E_fc and E_dis both counted).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct DemoFunnel {
+    pub candidates: usize,
+    /// E_fc above odg-synth's `max_force_closure`.
+    pub force_closure: usize,
+    /// E_dis above odg-synth's `max_distance_m`.
+    pub distance: usize,
+    pub passed_energy: usize,
+    /// Passed the energies, deeper than `max_penetration_depth_m`.
+    pub depth: usize,
+    pub passed_depth: usize,
+    /// Shallow, but under `min_use_part_share` of the contacts on the use part.
+    pub use_part_share: usize,
+    /// Reached the simulation.
+    pub simulated: usize,
+    pub sim_error: usize,
+    /// Dropped the object under the paper's protocol (run first).
+    pub paper: usize,
+    /// Held under the paper's protocol, failed the six-direction one (run on those only).
+    pub six_direction: usize,
+    /// Passed every filter (may exceed the demonstrations kept: the first `per_pair` are kept).
+    pub passed_all: usize,
+    /// The largest use-part share among the shallow candidates (how close the share filter is).
+    pub best_use_part_share: f64,
+    /// Quartiles (25 %, 50 %, 75 %) of E_fc over all candidates (how far the energy filter is).
+    pub force_closure_quartiles: [f64; 3],
+}
+
+impl DemoFunnel {
+    /// Why a pair kept no demonstration: what each filter dropped, in order (the largest
+    /// count is the filter to work on).
+    pub fn no_demo_reason(&self, config: &DemoConfig) -> Option<String> {
+        if self.passed_all > 0 {
+            return None;
+        }
+        if self.candidates == 0 {
+            return Some("no candidate was synthesised".into());
+        }
+        Some(format!(
+            "{} of {} candidates above the energy thresholds ({} on E_fc, median E_fc {:.1}; {} on E_dis); \
+             of the {} left, {} deeper than {:.1} mm, {} under {:.0} % of contacts on the use part \
+             (best {:.0} %), {} dropped under the paper's protocol, {} failed six-direction, {} \
+             simulation errors",
+            self.candidates - self.passed_energy,
+            self.candidates,
+            self.force_closure,
+            self.force_closure_quartiles[1],
+            self.distance,
+            self.passed_energy,
+            self.depth,
+            1e3 * config.max_penetration_depth_m,
+            self.use_part_share,
+            100.0 * config.min_use_part_share,
+            100.0 * self.best_use_part_share,
+            self.paper,
+            self.six_direction,
+            self.sim_error
+        ))
+    }
+}
+
+/// Curated demonstrations of one representative instance and how they were found.
 #[derive(Clone, Debug)]
 pub struct CuratedDemos {
     pub records: Vec<GraspRecord>,
     pub candidates: usize,
+    /// Rounds run (more than `max_rounds` when the extra rounds for an empty pair ran).
     pub rounds: usize,
+    pub funnel: DemoFunnel,
+    /// Approach sites found on the use part ([`DemoInit::UsePartNormal`]; 0 otherwise).
+    pub approach_sites: usize,
+    /// Set when no demonstration was kept.
+    pub no_demo_reason: Option<String>,
+}
+
+/// A use-part surface point and its outward normal, with room for the hand along it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ApproachSite {
+    pub point: Point3,
+    pub normal: Vec3,
+}
+
+/// The use part's surface samples of `object`.
+pub fn use_part_points(object: &PreparedObject, use_parts: &[String]) -> Vec<Point3> {
+    object
+        .surface_points
+        .points()
+        .iter()
+        .filter(|p| {
+            let q = object.solid.query(p);
+            use_parts
+                .contains(&object.parts.names[object.parts.face_part[q.face as usize] as usize])
+        })
+        .copied()
+        .collect()
+}
+
+/// Use-part surface points from which the palm can come in along the outward normal: the
+/// object's signed distance at `point + d·normal` stays above `0.7 d` for d up to
+/// `clearance_m` (a handle's side that faces the body, or a bowl's inside, is not a site).
+pub fn approach_sites(
+    object: &PreparedObject,
+    use_parts: &[String],
+    clearance_m: f64,
+) -> Vec<ApproachSite> {
+    use_part_points(object, use_parts)
+        .into_iter()
+        .filter_map(|p| {
+            let q = object.solid.query(&p);
+            let n = q.outward_normal;
+            let free = [0.25, 0.5, 0.75, 1.0].iter().all(|f| {
+                let d = f * clearance_m;
+                object.solid.signed_distance_m(&(p + n * d)) >= 0.7 * d
+            });
+            free.then_some(ApproachSite {
+                point: q.closest_point,
+                normal: n,
+            })
+        })
+        .collect()
+}
+
+/// A thin slab (±0.1 mm along the normal, ±4 mm across) at `site`: odg-synth's hull sampler
+/// on it returns the site and its normal for about half the draws (the slab's top face).
+fn site_hull(site: &ApproachSite, id: &str) -> Result<Hull, TransferError> {
+    let n = site.normal;
+    let u = odg_core::math::Vec3::new(n.y - n.z, n.z - n.x, n.x - n.y);
+    let u = if u.norm() > 1e-6 {
+        u.normalize()
+    } else {
+        n.cross(&Vec3::x()).normalize()
+    };
+    let w = n.cross(&u);
+    let mut corners = Vec::with_capacity(8);
+    for a in [-1.0, 1.0] {
+        for b in [-1.0, 1.0] {
+            for c in [-1.0, 1.0] {
+                corners.push(site.point + n * (1e-4 * a) + u * (4e-3 * b) + w * (4e-3 * c));
+            }
+        }
+    }
+    Hull::try_from_points(&corners, id).map_err(|e| TransferError::stage("approach site", e))
+}
+
+/// Candidate `index` aimed at an approach site: its stream seed, the site's hull and the
+/// initial pose odg-synth's optimiser will start from. Sites and draws are tried in a fixed
+/// order until that pose (drawn, as `optimize_candidate` draws it, first from the stream)
+/// has the palm facing the site within 60° of its inward normal; after 32 draws the first one
+/// is used.
+pub fn aimed_candidate<K: Kinematics>(
+    hand: &SynthHand<K>,
+    sites: &[ApproachSite],
+    init: &odg_synth::init::InitConfig,
+    id: &str,
+    seed: u64,
+    index: usize,
+) -> Result<(u64, Hull, GraspAction), TransferError> {
+    let geom = &hand.geometry;
+    let mut fallback = None;
+    for attempt in 0..32usize {
+        let stream = candidate_stream_seed(seed, &format!("{id}#aimed"), index * 32 + attempt);
+        let mut pick = ChaCha8Rng::seed_from_u64(stream ^ 0x5eed_5173);
+        let site = &sites[pick.random_range(0..sites.len())];
+        let hull = site_hull(site, id)?;
+        let a = sample_initial_action(geom, &hull, init, &mut ChaCha8Rng::seed_from_u64(stream));
+        let palm = a
+            .try_root_pose()
+            .map_err(|e| TransferError::stage("approach site", e))?
+            .rotation
+            * geom.palm.normal_in_root;
+        if palm.dot(&-site.normal) > 0.5 {
+            return Ok((stream, hull, a));
+        }
+        fallback.get_or_insert((stream, hull, a));
+    }
+    Ok(fallback.expect("32 attempts were made"))
 }
 
 /// Synthesises the curated demonstrations of `object` whose use parts are `use_parts`.
+///
+/// `synth` is odg-synth's configuration; its initial joint flexion and standoff are replaced
+/// by `config`'s (measured in docs/BENCHMARKS.md: on knife/all, 64 candidates, E_fc and E_dis
+/// passes rose from 12 to 27 and 4 demonstrations were kept instead of 0).
+/// Candidates (odg-synth's optimiser from initial poses aimed at the use part, see
+/// [`DemoInit`]) go through odg-synth's energy thresholds, then the strict filters: depth
+/// under `max_penetration_depth_m`, `min_use_part_share` of the contacts on the use part, and
+/// success under both MuJoCo protocols. Rounds of `per_pair × max_candidates_per_grasp`
+/// candidates run until `per_pair` are kept, for at most `max_rounds` rounds, plus
+/// `extra_rounds_when_empty` when none was kept. Deterministic in `seed`; the output does not
+/// depend on the thread count.
 pub fn curate_demos<K: Kinematics>(
     hand: &SynthHand<K>,
     object: &mut PreparedObject,
@@ -165,46 +410,216 @@ pub fn curate_demos<K: Kinematics>(
     synth: &SynthConfig,
     seed: u64,
 ) -> Result<CuratedDemos, TransferError> {
-    // Initial poses around the use part: the hull of its surface samples.
-    let samples = object.surface_points.points().to_vec();
-    let use_points: Vec<Point3> = samples
-        .iter()
-        .filter(|p| {
-            let q = object.solid.query(p);
-            use_parts
-                .contains(&object.parts.names[object.parts.face_part[q.face as usize] as usize])
-        })
-        .copied()
-        .collect();
+    let use_points = use_part_points(object, use_parts);
     if use_points.len() >= 8
-        && let Ok(h) = odg_synth::init::Hull::try_from_points(&use_points, &object.id)
+        && let Ok(h) = Hull::try_from_points(&use_points, &object.id)
     {
         object.hull = h;
     }
-    let mut strict = synth.clone();
-    strict.filters.max_penetration_depth_m = config.max_penetration_depth_m;
-    strict.filters.require_six_direction_success = true;
-    let mut records = Vec::new();
-    let mut candidates = 0;
+    let sites = match config.init {
+        DemoInit::UsePartNormal => approach_sites(object, use_parts, config.approach_clearance_m),
+        DemoInit::UsePartHull => Vec::new(),
+    };
+    let object = &*object;
+    let mut synth = synth.clone();
+    synth.init.joint_mean_fraction = config.init_joint_mean_fraction;
+    synth.init.standoff_m = config.init_standoff_m;
+    let synth = &synth;
+    let surface = object.energy_surface();
+    let synth_object = object.synth_object(&surface);
+    let f = &synth.filters;
+    let per_round = config.per_pair * synth.max_candidates_per_grasp.max(1);
+    let mut funnel = DemoFunnel::default();
+    let mut records: Vec<GraspRecord> = Vec::new();
     let mut rounds = 0;
-    while records.len() < config.per_pair && rounds < config.max_rounds {
-        let round_seed = seed.wrapping_add(1_000_003 * rounds as u64);
-        let (kept, summary, _) =
-            synthesize_object(hand, object, &strict, config.per_pair, round_seed)
-                .map_err(|e| TransferError::stage("demonstration synthesis", e))?;
-        candidates += summary.candidates;
+    let mut force_closures = Vec::new();
+    loop {
+        let limit = if records.is_empty() {
+            config.max_rounds + config.extra_rounds_when_empty
+        } else {
+            config.max_rounds
+        };
+        if records.len() >= config.per_pair || rounds >= limit {
+            break;
+        }
         rounds += 1;
-        for r in kept {
-            if records.len() < config.per_pair
-                && share_on(&r, use_parts) >= config.min_use_part_share
+        let round_end = rounds * per_round;
+        while records.len() < config.per_pair && funnel.candidates < round_end {
+            let first = funnel.candidates;
+            let count = synth.batch_size.max(1).min(round_end - first);
+            let batch: Vec<Candidate> = if sites.len() >= 8 {
+                (first..first + count)
+                    .into_par_iter()
+                    .map(|i| {
+                        let (stream, hull, _) =
+                            aimed_candidate(hand, &sites, &synth.init, &object.id, seed, i)?;
+                        optimize_candidate(
+                            hand,
+                            &synth_object,
+                            &hull,
+                            &synth.weights,
+                            &synth.init,
+                            &synth.optimizer,
+                            stream,
+                            i,
+                        )
+                        .map_err(|e| TransferError::stage("demonstration synthesis", e))
+                    })
+                    .collect::<Result<_, _>>()?
+            } else {
+                optimize_batch(
+                    hand,
+                    &synth_object,
+                    &object.hull,
+                    &synth.weights,
+                    &synth.init,
+                    &synth.optimizer,
+                    seed,
+                    first,
+                    count,
+                )
+                .map_err(|e| TransferError::stage("demonstration synthesis", e))?
+            };
+            funnel.candidates += count;
+            for c in &batch {
+                force_closures.push(c.terms.force_closure);
+                funnel.force_closure += (c.terms.force_closure > f.max_force_closure) as usize;
+                funnel.distance += (c.terms.distance_m > f.max_distance_m) as usize;
+            }
+            let energetic: Vec<&Candidate> = batch
+                .iter()
+                .filter(|c| {
+                    c.terms.force_closure <= f.max_force_closure
+                        && c.terms.distance_m <= f.max_distance_m
+                })
+                .collect();
+            funnel.passed_energy += energetic.len();
+            type Post<'c> = (&'c Candidate, f64, Vec<(String, String, f64)>);
+            let posts: Vec<Post<'_>> = energetic
+                .par_iter()
+                .map(|c| {
+                    grasp_contacts(hand, object, &c.action, &synth.post).map(|(d, k)| (*c, d, k))
+                })
+                .collect::<Result<_, _>>()
+                .map_err(|e| TransferError::stage("demonstration contacts", e))?;
+            let mut passing = Vec::new();
+            for (c, depth, contacts) in posts {
+                if depth > config.max_penetration_depth_m {
+                    funnel.depth += 1;
+                    continue;
+                }
+                funnel.passed_depth += 1;
+                let parts: Vec<String> = contacts.iter().map(|k| k.1.clone()).collect();
+                let shares: Vec<f64> = contacts.iter().map(|k| k.2).collect();
+                let share = share_of(&parts, &shares, use_parts);
+                funnel.best_use_part_share = funnel.best_use_part_share.max(share);
+                if share < config.min_use_part_share {
+                    funnel.use_part_share += 1;
+                    continue;
+                }
+                let (pre, squeeze) = pregrasp_and_squeeze(hand, object, &c.action, &synth.post)
+                    .map_err(|e| TransferError::stage("demonstration pregrasp", e))?;
+                passing.push((c, depth, contacts, pre, squeeze));
+            }
+            funnel.simulated += passing.len();
+            let parsed: Vec<ParsedGrasp> = passing
+                .iter()
+                .map(|p| ParsedGrasp {
+                    grasp: p.0.action,
+                    pregrasp: Some(p.3),
+                    squeeze: Some(p.4),
+                })
+                .collect();
+            // The paper's protocol first, six-direction only on what held (both must pass).
+            let mut sims = object.simulator.evaluate_batch(&parsed, Protocol::Paper);
+            let held: Vec<usize> = (0..sims.len())
+                .filter(|&i| sims[i].error.is_none() && sims[i].paper_success())
+                .collect();
+            let second: Vec<ParsedGrasp> = held.iter().map(|&i| parsed[i].clone()).collect();
+            for (i, six) in held
+                .into_iter()
+                .zip(object.simulator.evaluate_batch(&second, Protocol::SixDir))
             {
-                records.push(r);
+                sims[i].six_dir = six.six_dir;
+                sims[i].error = six.error;
+            }
+            for ((c, depth, contacts, pre, squeeze), sim) in passing.into_iter().zip(sims) {
+                if sim.error.is_some() {
+                    funnel.sim_error += 1;
+                    continue;
+                }
+                if !sim.paper_success() {
+                    funnel.paper += 1;
+                    continue;
+                }
+                if !sim.six_dir_success() {
+                    funnel.six_direction += 1;
+                    continue;
+                }
+                funnel.passed_all += 1;
+                if records.len() >= config.per_pair {
+                    continue;
+                }
+                records.push(record(
+                    object, seed, c, depth, &contacts, &pre, &squeeze, &sim,
+                ));
             }
         }
     }
+    force_closures.sort_by(f64::total_cmp);
+    if !force_closures.is_empty() {
+        let at = |q: f64| force_closures[((force_closures.len() - 1) as f64 * q).round() as usize];
+        funnel.force_closure_quartiles = [at(0.25), at(0.5), at(0.75)];
+    }
     Ok(CuratedDemos {
-        records,
-        candidates,
+        candidates: funnel.candidates,
         rounds,
+        approach_sites: sites.len(),
+        no_demo_reason: funnel.no_demo_reason(config),
+        funnel,
+        records,
     })
+}
+
+#[allow(clippy::too_many_arguments)]
+fn record(
+    object: &PreparedObject,
+    seed: u64,
+    c: &Candidate,
+    depth: f64,
+    contacts: &[(String, String, f64)],
+    pre: &GraspAction,
+    squeeze: &GraspAction,
+    sim: &odg_sim::GraspEvaluation,
+) -> GraspRecord {
+    let arr = |a: &GraspAction| -> [f64; ACTION_DIM] {
+        a.to_vec().try_into().expect("an action has 31 numbers")
+    };
+    let t = &c.terms;
+    GraspRecord {
+        object_id: object.id.clone(),
+        category: object.category.clone(),
+        grasp_index: c.index as u32,
+        seed,
+        grasp: arr(&c.action),
+        pregrasp: arr(pre),
+        squeeze: arr(squeeze),
+        energy_total: t.total,
+        energy_force_closure: t.force_closure,
+        energy_distance_m: t.distance_m,
+        energy_penetration_object_m: t.penetration_object_m,
+        energy_penetration_hand_m: t.penetration_hand_m,
+        energy_self_penetration_m: t.self_penetration_m,
+        energy_joint_limits_rad: t.joint_limits_rad,
+        penetration_depth_m: depth,
+        contact_links: contacts.iter().map(|c| c.0.clone()).collect(),
+        contact_parts: contacts.iter().map(|c| c.1.clone()).collect(),
+        contact_shares: contacts.iter().map(|c| c.2).collect(),
+        sim_paper_success: sim.paper_success(),
+        sim_paper_displacement_m: sim.paper.as_ref().map_or(f64::NAN, |p| p.displacement_m),
+        sim_six_success: sim.six_dir_success(),
+        sim_six_directions_passed: sim.six_dir.as_ref().map_or(0, |s| {
+            s.directions.iter().filter(|d| d.success).count() as i32
+        }),
+    }
 }

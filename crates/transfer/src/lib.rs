@@ -19,7 +19,10 @@ pub mod store;
 pub mod track;
 
 pub use deepsdf::{Decoder, DeepSdfConfig, Normalisation, chamfer_distance_m, train_pair};
-pub use demos::{DemoConfig, DemoFile, DemoPose, Demonstration, curate_demos, read_demo_file};
+pub use demos::{
+    CuratedDemos, DemoConfig, DemoFile, DemoFunnel, DemoInit, DemoPose, Demonstration,
+    curate_demos, read_demo_file,
+};
 pub use error::TransferError;
 pub use pipeline::{
     AttemptReport, PairShapes, TransferConfig, ValidationConfig, fit_pair, prepare, transfer_one,

@@ -1,7 +1,7 @@
 //! End-to-end tests on the built-in pool (Shadow Hand, MuJoCo, real meshes).
 
 use crate::deepsdf::chamfer_distance_m;
-use crate::demos::{DemoConfig, curate_demos, share_on};
+use crate::demos::{DemoConfig, DemoInit, curate_demos, share_on};
 use crate::pipeline::{TransferConfig, fit_pair, prepare, transfer_one};
 use crate::track::project_to_surface;
 use odg_objects::{ObjectPool, Split};
@@ -125,10 +125,24 @@ fn a_curated_demo_transfers_to_another_instance_of_its_pair() {
         demos.candidates,
         t.elapsed().as_secs_f64()
     );
+    // Every candidate is counted once, at the first filter that dropped it.
+    let f = demos.funnel;
+    println!("{f:?}");
+    assert_eq!(DemoConfig::default().init, DemoInit::UsePartNormal);
+    assert!(demos.approach_sites >= 8, "{} sites", demos.approach_sites);
+    assert_eq!(f.candidates, demos.candidates);
+    assert_eq!(f.passed_energy, f.depth + f.passed_depth);
+    assert_eq!(f.passed_depth, f.use_part_share + f.simulated);
+    assert_eq!(
+        f.simulated,
+        f.sim_error + f.paper + f.six_direction + f.passed_all
+    );
+    assert_eq!(demos.records.len(), f.passed_all.min(2));
     assert!(
         !demos.records.is_empty(),
-        "no curated demonstration on {}",
-        p.representative_id
+        "no curated demonstration on {}: {:?}",
+        p.representative_id,
+        demos.no_demo_reason
     );
     for r in &demos.records {
         assert!(
@@ -158,4 +172,135 @@ fn a_curated_demo_transfers_to_another_instance_of_its_pair() {
         kept >= 1,
         "no transfer to {target_id} kept ≥ 70 % of contacts on the same part and passed simulation"
     );
+}
+
+/// The aimed initial poses ([`DemoInit::UsePartNormal`]) start the palm outside the object,
+/// nearest its use part, more often than odg-synth's hull sampler on the use part's convex
+/// hull (the earlier source) does; and odg-synth's optimiser starts from the predicted pose.
+#[test]
+fn aimed_initial_poses_face_the_use_part() {
+    use crate::demos::{aimed_candidate, approach_sites, use_part_points};
+    use rand::SeedableRng;
+    let pool = ObjectPool::builtin();
+    let hand = odg_synth::adapters::hand::synth_hand(
+        odg_hand::HandModel::try_shadow_default().expect("run bash scripts/setup"),
+    )
+    .unwrap();
+    let geom = &hand.geometry;
+    let p = pair(&pool, "teapot");
+    let use_parts: Vec<String> = pool
+        .category("teapot")
+        .unwrap()
+        .parts
+        .iter()
+        .filter(|q| q.role == odg_objects::PartRole::Use)
+        .map(|q| q.name.clone())
+        .collect();
+    assert_eq!(use_parts, ["handle"]);
+    assert_eq!(
+        crate::demos::demo_target_parts(pool.category("teapot").unwrap()),
+        use_parts
+    );
+    // A category without a use part (all neutral) aims at the whole object.
+    let ball = pool.category("ball").unwrap();
+    assert!(
+        ball.parts
+            .iter()
+            .all(|q| q.role != odg_objects::PartRole::Use)
+    );
+    assert_eq!(
+        crate::demos::demo_target_parts(ball),
+        ball.parts
+            .iter()
+            .map(|q| q.name.clone())
+            .collect::<Vec<_>>()
+    );
+    // Exact signed-distance queries (no grid to build: this test only draws poses).
+    let asset = pool.asset(&p.representative_id).unwrap();
+    let names: Vec<String> = asset.parts.iter().map(|q| q.name.clone()).collect();
+    let object = odg_synth::pipeline::PreparedObject::try_new(
+        &p.representative_id,
+        "teapot",
+        &asset.mesh,
+        &asset.face_parts,
+        &names,
+        &SynthConfig {
+            use_sdf_grid: false,
+            ..Default::default()
+        },
+        0,
+    )
+    .unwrap();
+    let part_of = |x: &odg_core::math::Point3| {
+        let q = object.solid.query(x);
+        (
+            q.signed_distance_m,
+            object.parts.names[object.parts.face_part[q.face as usize] as usize].clone(),
+        )
+    };
+    let clearance = DemoConfig::default().approach_clearance_m;
+    let sites = approach_sites(&object, &use_parts, clearance);
+    assert!(sites.len() >= 8, "{} approach sites", sites.len());
+    for s in &sites {
+        assert_eq!(part_of(&s.point).1, "handle");
+        let (d, _) = part_of(&(s.point + s.normal * clearance));
+        assert!(d >= 0.7 * clearance, "site {:?}: {d} m free", s.point);
+    }
+    // The palm centre of an initial pose: outside, and nearest the use part?
+    let on_use_part = |a: &odg_core::GraspAction| {
+        let c = a.try_root_pose().unwrap() * geom.palm.center_in_root;
+        let (d, part) = part_of(&c);
+        d > 0.0 && use_parts.contains(&part)
+    };
+    // odg-synth's initial-pose settings with the demonstrations' flexion and standoff.
+    let demo = DemoConfig::default();
+    let init = odg_synth::init::InitConfig {
+        joint_mean_fraction: demo.init_joint_mean_fraction,
+        standoff_m: demo.init_standoff_m,
+        ..SynthConfig::default().init
+    };
+    let n = 48;
+    let mut aimed = 0;
+    for i in 0..n {
+        let (_, _, a) = aimed_candidate(&hand, &sites, &init, &object.id, 3, i).unwrap();
+        aimed += on_use_part(&a) as usize;
+    }
+    let hull =
+        odg_synth::init::Hull::try_from_points(&use_part_points(&object, &use_parts), &object.id)
+            .unwrap();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+    let hulled = (0..n)
+        .filter(|_| {
+            on_use_part(&odg_synth::init::sample_initial_action(
+                geom, &hull, &init, &mut rng,
+            ))
+        })
+        .count();
+    println!(
+        "palm centres nearest the handle, outside: aimed {aimed}/{n}, use-part hull {hulled}/{n}"
+    );
+    assert!(
+        aimed >= n * 2 / 3 && aimed >= hulled + n / 4,
+        "aimed {aimed}/{n}, use-part hull {hulled}/{n}"
+    );
+    // odg-synth's optimiser draws that pose first from the stream (one iteration here).
+    let (stream, hull, predicted) =
+        aimed_candidate(&hand, &sites, &init, &object.id, 3, 5).unwrap();
+    let surface = object.energy_surface();
+    let optimizer = odg_synth::optimize::OptimizerConfig {
+        iterations: 1,
+        ..Default::default()
+    };
+    let c = odg_synth::optimize::optimize_candidate(
+        &hand,
+        &object.synth_object(&surface),
+        &hull,
+        &SynthConfig::default().weights,
+        &init,
+        &optimizer,
+        stream,
+        5,
+    )
+    .unwrap();
+    assert_eq!(c.initial, predicted);
 }

@@ -4,10 +4,11 @@
 
 use anyhow::{Context, Result, bail};
 use clap::Subcommand;
-use odg_objects::{CategorySizePair, ObjectPool, PartRole};
+use odg_objects::{CategorySizePair, ObjectPool};
 use odg_transfer::align::{pair_finished, pair_stem, run_pair, write_manifest};
 use odg_transfer::demos::{
-    DEMO_FORMAT, DemoConfig, DemoFile, DemoPose, Demonstration, curate_demos, read_demo_file,
+    DEMO_FORMAT, DemoConfig, DemoFile, DemoInit, DemoPose, Demonstration, curate_demos,
+    demo_target_parts, read_demo_file,
 };
 use odg_transfer::{TransferConfig, prepare};
 use std::collections::BTreeMap;
@@ -77,6 +78,17 @@ struct DemosArgs {
     /// Synthesis rounds per pair before giving up on more.
     #[arg(long, default_value_t = 3)]
     max_rounds: usize,
+    /// Further rounds for a pair that kept none after --max-rounds.
+    #[arg(long, default_value_t = 1)]
+    extra_rounds_when_empty: usize,
+    /// Initial poses: `use-part-normal` (palm facing a use-part point along its normal) or
+    /// `use-part-hull` (odg-synth's sampler on the use part's convex hull).
+    #[arg(long, default_value = "use-part-normal")]
+    init: String,
+    /// odg-synth settings as JSON (`SynthConfig`, unknown keys rejected; default odg-synth's,
+    /// with the stricter demonstration filters applied on top).
+    #[arg(long)]
+    synth_config: Option<PathBuf>,
     #[arg(long, default_value_t = 0)]
     seed: u64,
 }
@@ -145,6 +157,18 @@ pub fn run(args: Args) -> Result<()> {
     let mut by_object: BTreeMap<String, Vec<odg_core::GraspAction>> = BTreeMap::new();
     for f in &files {
         let file = read_demo_file(f, &model)?;
+        if file.demonstrations.is_empty() {
+            // A built-in demonstration file says in its yield why its pair kept none.
+            let why = std::fs::read_to_string(f.with_extension("yield.json"))
+                .ok()
+                .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+                .and_then(|y| y["no_demo_reason"].as_str().map(String::from))
+                .unwrap_or_else(|| "the file lists none".into());
+            println!(
+                "{}: no demonstrations, nothing to transfer ({why})",
+                f.display()
+            );
+        }
         for (i, d) in file.demonstrations.iter().enumerate() {
             pool.info(&d.object_id).with_context(|| {
                 format!(
@@ -224,6 +248,19 @@ pub fn run(args: Args) -> Result<()> {
 }
 
 fn run_demos(args: DemosArgs) -> Result<()> {
+    let init = match args.init.as_str() {
+        "use-part-normal" => DemoInit::UsePartNormal,
+        "use-part-hull" => DemoInit::UsePartHull,
+        other => bail!("--init {other:?}: expected use-part-normal or use-part-hull"),
+    };
+    let synth: odg_synth::pipeline::SynthConfig = match &args.synth_config {
+        Some(p) => serde_json::from_str(
+            &std::fs::read_to_string(p)
+                .with_context(|| format!("reading --synth-config {}", p.display()))?,
+        )
+        .with_context(|| format!("--synth-config {}: not a SynthConfig", p.display()))?,
+        None => Default::default(),
+    };
     let pool = ObjectPool::builtin();
     let hand = hand()?;
     std::fs::create_dir_all(&args.out)
@@ -231,6 +268,8 @@ fn run_demos(args: DemosArgs) -> Result<()> {
     let config = DemoConfig {
         per_pair: args.per_pair,
         max_rounds: args.max_rounds,
+        extra_rounds_when_empty: args.extra_rounds_when_empty,
+        init,
         ..DemoConfig::default()
     };
     for pair in select_pairs(&pool, &args.pairs)? {
@@ -240,13 +279,9 @@ fn run_demos(args: DemosArgs) -> Result<()> {
             println!("{stem}: written earlier, skipped");
             continue;
         }
-        let use_parts: Vec<String> = pool
-            .category(&pair.category)?
-            .parts
-            .iter()
-            .filter(|p| p.role == PartRole::Use)
-            .map(|p| p.name.clone())
-            .collect();
+        // The use-role parts, or the whole object for a category without one.
+        let use_parts = demo_target_parts(pool.category(&pair.category)?);
+        let started = std::time::Instant::now();
         let mut object = match prepare(&pool, &pair.representative_id, args.seed) {
             Ok(o) => o,
             Err(e) => {
@@ -254,14 +289,7 @@ fn run_demos(args: DemosArgs) -> Result<()> {
                 continue;
             }
         };
-        let c = curate_demos(
-            &hand,
-            &mut object,
-            &use_parts,
-            &config,
-            &odg_synth::pipeline::SynthConfig::default(),
-            args.seed,
-        )?;
+        let c = curate_demos(&hand, &mut object, &use_parts, &config, &synth, args.seed)?;
         let file = DemoFile {
             format: DEMO_FORMAT.into(),
             demonstrations: c
@@ -276,20 +304,34 @@ fn run_demos(args: DemosArgs) -> Result<()> {
                 .collect(),
         };
         let yield_path = args.out.join(format!("{stem}.yield.json"));
-        std::fs::write(&yield_path, serde_json::to_string_pretty(&serde_json::json!({
-            "pair": stem, "representative_id": pair.representative_id, "kept": c.records.len(),
-            "wanted": args.per_pair, "candidates": c.candidates, "rounds": c.rounds, "use_parts": use_parts,
-        }))?).with_context(|| format!("writing {}", yield_path.display()))?;
+        // How the pair's candidates fared at each filter, and why none was kept if so.
+        let seconds = started.elapsed().as_secs_f64();
+        std::fs::write(
+            &yield_path,
+            serde_json::to_string_pretty(&serde_json::json!({
+                "pair": stem, "representative_id": pair.representative_id, "kept": c.records.len(),
+                "wanted": args.per_pair, "candidates": c.candidates, "rounds": c.rounds,
+                "use_parts": use_parts, "config": config, "synth_config": synth, "approach_sites": c.approach_sites,
+                "funnel": c.funnel, "no_demo_reason": c.no_demo_reason, "seed": args.seed,
+                "seconds": seconds,
+            }))?,
+        )
+        .with_context(|| format!("writing {}", yield_path.display()))?;
         let tmp = args.out.join(format!("{stem}.json.part"));
         std::fs::write(&tmp, serde_json::to_string_pretty(&file)?)
             .with_context(|| format!("writing {}", tmp.display()))?;
         std::fs::rename(&tmp, &path).with_context(|| format!("writing {}", path.display()))?;
         println!(
-            "{stem}: {} of {} curated demonstrations on {} from {} candidates",
+            "{stem}: {} of {} curated demonstrations on {} from {} candidates in {} rounds, {seconds:.0} s{}",
             c.records.len(),
             args.per_pair,
             pair.representative_id,
-            c.candidates
+            c.candidates,
+            c.rounds,
+            c.no_demo_reason
+                .as_ref()
+                .map(|r| format!(" (none kept: {r})"))
+                .unwrap_or_default()
         );
     }
     Ok(())
