@@ -26,6 +26,7 @@ use std::time::Instant;
 
 use burn::tensor::activation::sigmoid;
 use odg_model::config::OdgModelConfig;
+use odg_model::model::encoder::qwen3_vl::Qwen3VlPrompter;
 use odg_model::model::encoder::text::InstructionEncoder;
 use odg_model::model::{EncodedObservation, Observation, OdgModel};
 use odg_model::training::Checkpoint;
@@ -277,12 +278,20 @@ pub fn load_views(dir: &Path, size_px: u32) -> Result<Vec<f32>> {
     Ok(images_to_chw(&images))
 }
 
-/// A loaded checkpoint and the frozen instruction encoder.
+/// How a generator turns an instruction into model input.
+enum InstructionInput {
+    /// `minilm-views`: frozen MiniLM token states.
+    MiniLm(InstructionEncoder),
+    /// `qwen3-vl`: the chat prompt's token ids (the backbone runs inside the model).
+    Qwen3Vl(Qwen3VlPrompter),
+}
+
+/// A loaded checkpoint and the frozen instruction encoder (or the Qwen3-VL prompt builder).
 pub struct Generator {
     /// Config + action statistics.
     pub checkpoint: Checkpoint,
     model: OdgModel,
-    text: InstructionEncoder,
+    text: InstructionInput,
     device: Device,
     /// The checkpoint folder.
     pub dir: PathBuf,
@@ -314,18 +323,13 @@ impl Generator {
     pub fn load(dir: &Path) -> Result<Generator> {
         let device = Device::flex();
         let (checkpoint, model) = odg_train::checkpoint::load_model(dir, &device)?;
-        // `from_config` honours the checkpoint's `text_init` (pretrained or seeded random).
         let text = match &checkpoint.config.encoder {
-            odg_model::config::EncoderConfig::MinilmViews(e) => {
-                InstructionEncoder::from_config(e, &odg_core::paths::minilm_dir(), &device)?
-            }
+            // `from_config` honours the checkpoint's `text_init` (pretrained or seeded random).
+            odg_model::config::EncoderConfig::MinilmViews(e) => InstructionInput::MiniLm(
+                InstructionEncoder::from_config(e, &odg_core::paths::minilm_dir(), &device)?,
+            ),
             odg_model::config::EncoderConfig::Qwen3Vl(_) => {
-                return Err(odg_model::ModelError::InvalidConfig {
-                    field: "encoder.kind".into(),
-                    value: "\"qwen3-vl\"".into(),
-                    expected: "\"minilm-views\": the generator feeds MiniLM states".into(),
-                }
-                .into());
+                InstructionInput::Qwen3Vl(model.prompter(&checkpoint.config)?)
             }
         };
         Ok(Generator {
@@ -398,29 +402,38 @@ impl Generator {
         let mut times = StageTimes::default();
         // One observation (batch 1): MiniLM, the view encoder and fusion, PointNet++ and the
         // DiT keys/values run once per request and are shared by the n samples.
-        let (text_hidden, text_valid) = self.text.encode(&[instruction], &self.device);
-        times.text_s = lap(&started, 0.0);
-        let obs = Observation {
-            points: Tensor::from_data(
-                TensorData::new(
-                    object
-                        .points
-                        .iter()
-                        .flatten()
-                        .copied()
-                        .collect::<Vec<f32>>(),
-                    [1, np, 6],
-                ),
-                &self.device,
+        let points = Tensor::from_data(
+            TensorData::new(
+                object
+                    .points
+                    .iter()
+                    .flatten()
+                    .copied()
+                    .collect::<Vec<f32>>(),
+                [1, np, 6],
             ),
-            views: Tensor::from_data(
-                TensorData::new(views.to_vec(), [1, v, c, h, w]),
-                &self.device,
-            ),
-            text_hidden,
-            text_valid,
-            qwen3_vl_prompt: None,
+            &self.device,
+        );
+        let views = Tensor::from_data(
+            TensorData::new(views.to_vec(), [1, v, c, h, w]),
+            &self.device,
+        );
+        let obs = match &self.text {
+            InstructionInput::MiniLm(encoder) => {
+                let (text_hidden, text_valid) = encoder.encode(&[instruction], &self.device);
+                Observation {
+                    points,
+                    views,
+                    text_hidden,
+                    text_valid,
+                    qwen3_vl_prompt: None,
+                }
+            }
+            InstructionInput::Qwen3Vl(prompter) => {
+                Observation::with_prompt(points, views, prompter.prompt(&[instruction]))
+            }
         };
+        times.text_s = lap(&started, 0.0);
         let conditioning = self.model.encode_conditioning(&obs)?;
         sync(&conditioning.hidden_states[conditioning.hidden_states.len() - 1]);
         times.encoder_s = lap(&started, times.text_s);
@@ -759,9 +772,11 @@ mod tests {
                 .flat_map(|_| object.points.iter().flatten().copied())
                 .collect();
             let vs: Vec<f32> = (0..b).flat_map(|_| views.iter().copied()).collect();
-            let (text_hidden, text_valid) = generator
-                .text
-                .encode(&vec![instruction; b], &generator.device);
+            let InstructionInput::MiniLm(encoder) = &generator.text else {
+                panic!("the test checkpoint is minilm-views");
+            };
+            let (text_hidden, text_valid) =
+                encoder.encode(&vec![instruction; b], &generator.device);
             Observation {
                 points: Tensor::from_data(TensorData::new(points, [b, np, 6]), &generator.device),
                 views: Tensor::from_data(TensorData::new(vs, [b, v, c, h, w]), &generator.device),
@@ -946,5 +961,39 @@ mod tests {
         assert_eq!(b.translation_m, [1.0, 2.0, 3.0]);
         assert_eq!(b.joints_rad, a.joints_rad);
         std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn a_qwen3_vl_checkpoint_generates_grasps_from_prompts() {
+        let config = odg_train::fixture::tiny_qwen3_vl_config(false).expect("fixture config");
+        let dir = tempfile::tempdir().expect("tempdir");
+        let ckpt = odg_train::fixture::train_checkpoint_of(
+            &config,
+            dir.path(),
+            "pour water from the mug",
+            &odg_core::paths::minilm_dir(),
+        )
+        .expect("tiny qwen3-vl training run");
+        let generator = Generator::load(&ckpt).expect("loads");
+        let object = ObjectInput::from_pool("mug/000", generator.num_points()).expect("mug");
+        let views = render_views(&object, generator.view_size_px()).expect("views");
+        let a = generator
+            .generate(&object, &views, "pour water from the mug", 3, 4)
+            .expect("generates");
+        assert_eq!(a.actions.len(), 3);
+        assert!(
+            a.actions
+                .iter()
+                .all(|g| g.to_vec().iter().all(|v| v.is_finite()))
+        );
+        assert_eq!(a.affordance.len(), generator.num_points());
+        let b = generator
+            .generate(&object, &views, "pour water from the mug", 3, 4)
+            .expect("generates");
+        assert_eq!(a.actions, b.actions, "same seed, same grasps");
+        let c = generator
+            .generate(&object, &views, "hand the mug over by its body", 3, 4)
+            .expect("generates");
+        assert_ne!(a.actions, c.actions, "the instruction reaches the model");
     }
 }

@@ -7,6 +7,7 @@ use burn::prelude::*;
 use burn::tensor::TensorData;
 use odg_model::data::ActionNormalizer;
 use odg_model::model::Observation;
+use odg_model::model::encoder::qwen3_vl::Qwen3VlPrompter;
 use odg_model::model::encoder::text::InstructionEncoder;
 use odg_model::training::TrainingBatch;
 
@@ -120,48 +121,83 @@ impl TrainingExample {
     }
 }
 
-/// MiniLM token states per distinct instruction, computed once (MiniLM is frozen).
+/// What the model reads of an instruction: for `minilm-views`, MiniLM token states per
+/// distinct instruction, computed once (MiniLM is frozen); for `qwen3-vl`, the chat prompt's
+/// token ids (the backbone itself runs inside the model, with the views).
 pub struct TextCache {
-    encoder: InstructionEncoder,
-    device: Device,
-    states: HashMap<String, (Vec<f32>, usize)>,
+    source: InstructionSource,
+}
+
+enum InstructionSource {
+    MiniLm {
+        encoder: InstructionEncoder,
+        device: Device,
+        states: HashMap<String, (Vec<f32>, usize)>,
+    },
+    Qwen3Vl(Qwen3VlPrompter),
 }
 
 impl std::fmt::Debug for TextCache {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("TextCache")
-            .field("instructions", &self.states.len())
-            .finish_non_exhaustive()
+        match &self.source {
+            InstructionSource::MiniLm { states, .. } => f
+                .debug_struct("TextCache")
+                .field("instructions", &states.len())
+                .finish_non_exhaustive(),
+            InstructionSource::Qwen3Vl(_) => f
+                .debug_struct("TextCache")
+                .field("prompter", &"qwen3-vl")
+                .finish_non_exhaustive(),
+        }
     }
 }
 
 impl TextCache {
-    /// Wraps an encoder living on `device` (a plain device: no gradient flows into MiniLM).
+    /// Wraps a MiniLM encoder living on `device` (a plain device: no gradient flows into
+    /// MiniLM).
     pub fn new(encoder: InstructionEncoder, device: Device) -> Self {
         Self {
-            encoder,
-            device,
-            states: HashMap::new(),
+            source: InstructionSource::MiniLm {
+                encoder,
+                device,
+                states: HashMap::new(),
+            },
         }
     }
 
-    /// Token states `[T × 384]` (flattened) and `T` of one instruction.
-    pub fn get(&mut self, text: &str) -> &(Vec<f32>, usize) {
-        if !self.states.contains_key(text) {
-            let (h, _valid) = self.encoder.encode(&[text], &self.device);
+    /// Prompts for a `qwen3-vl` model ([`odg_model::model::OdgModel::prompter`]).
+    pub fn qwen3_vl(prompter: Qwen3VlPrompter) -> Self {
+        Self {
+            source: InstructionSource::Qwen3Vl(prompter),
+        }
+    }
+
+    /// Token states `[T × 384]` (flattened) and `T` of one instruction (MiniLM only).
+    fn get(&mut self, text: &str) -> &(Vec<f32>, usize) {
+        let InstructionSource::MiniLm {
+            encoder,
+            device,
+            states,
+        } = &mut self.source
+        else {
+            unreachable!("TextCache::get is only called for MiniLM sources")
+        };
+        if !states.contains_key(text) {
+            let (h, _valid) = encoder.encode(&[text], device);
             let t = h.dims()[1];
             let v = h
                 .into_data()
                 .convert::<f32>()
                 .try_into_vec::<f32>()
                 .expect("MiniLM states to f32");
-            self.states.insert(text.to_string(), (v, t));
+            states.insert(text.to_string(), (v, t));
         }
-        &self.states[text]
+        &states[text]
     }
 
-    /// `[B, T, 384]` states and `[B, T]` validity of a batch of instructions (zero-padded).
-    pub fn batch(&mut self, texts: &[&str], device: &Device) -> (Tensor<3>, Tensor<2>) {
+    /// `[B, T, 384]` states and `[B, T]` validity of a batch of instructions (zero-padded;
+    /// MiniLM only).
+    fn batch(&mut self, texts: &[&str], device: &Device) -> (Tensor<3>, Tensor<2>) {
         let parts: Vec<(Vec<f32>, usize)> = texts.iter().map(|t| self.get(t).clone()).collect();
         let t_max = parts.iter().map(|p| p.1).max().unwrap_or(1).max(1);
         let b = texts.len();
@@ -199,10 +235,15 @@ pub fn observation(
         .flat_map(|e| e.views.iter().copied())
         .collect();
     let texts: Vec<&str> = examples.iter().map(|e| e.instruction.as_str()).collect();
+    let points = Tensor::from_data(TensorData::new(points, [b, n, 6]), device);
+    let views = Tensor::from_data(TensorData::new(views, [b, v, c, h, w]), device);
+    if let InstructionSource::Qwen3Vl(prompter) = &text.source {
+        return Observation::with_prompt(points, views, prompter.prompt(&texts));
+    }
     let (text_hidden, text_valid) = text.batch(&texts, device);
     Observation {
-        points: Tensor::from_data(TensorData::new(points, [b, n, 6]), device),
-        views: Tensor::from_data(TensorData::new(views, [b, v, c, h, w]), device),
+        points,
+        views,
         text_hidden,
         text_valid,
         qwen3_vl_prompt: None,

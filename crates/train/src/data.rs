@@ -82,7 +82,7 @@ fn field_err(path: &Path, field: &str, reason: String) -> TrainError {
 }
 
 /// The input shape of a model configuration (builds the model once on the CPU device; fails
-/// for configurations that cannot be built, such as the unported Qwen3-VL encoder).
+/// for configurations that cannot be built, e.g. a `qwen3-vl` encoder without `weights_dir`).
 pub fn example_shape(config: &odg_model::config::OdgModelConfig) -> Result<ExampleShape> {
     config.validate()?;
     let model = odg_model::model::OdgModel::try_new(config, &burn::prelude::Device::flex())?;

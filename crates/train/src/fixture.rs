@@ -19,9 +19,23 @@ pub fn train_tiny_checkpoint(
     instruction: &str,
     minilm_dir: &Path,
 ) -> Result<PathBuf> {
-    let mc = OdgModelConfig::tiny_for_tests();
-    // Three 16 × 16 RGB views.
-    let view_len = 3 * 3 * 16 * 16;
+    train_checkpoint_of(
+        &OdgModelConfig::tiny_for_tests(),
+        out_dir,
+        instruction,
+        minilm_dir,
+    )
+}
+
+/// [`train_tiny_checkpoint`] for another (small) model configuration, e.g. the tiny one with
+/// another encoder.
+pub fn train_checkpoint_of(
+    mc: &OdgModelConfig,
+    out_dir: &Path,
+    instruction: &str,
+    minilm_dir: &Path,
+) -> Result<PathBuf> {
+    let view_len: usize = crate::data::example_shape(mc)?.views.iter().product();
     let example = |i: usize| TrainingExample {
         object_id: format!("o{i}"),
         points: Arc::new(
@@ -47,7 +61,7 @@ pub fn train_tiny_checkpoint(
         min_lr_ratio: 0.01,
     };
     let out = train(
-        &mc,
+        mc,
         &tc,
         &TrainData {
             coverage: (0..4).map(example).collect(),
@@ -62,6 +76,26 @@ pub fn train_tiny_checkpoint(
         },
     )?;
     Ok(out.checkpoint_dir)
+}
+
+/// The tiny config with odg-model's tiny random Qwen3-VL fixture
+/// (`crates/model/tests/fixtures/qwen3_vl_tiny_odg`, read from the source tree) as its encoder:
+/// three 16-px views, all three text layers as conditioning; backbone `trainable` or frozen.
+pub fn tiny_qwen3_vl_config(trainable: bool) -> Result<OdgModelConfig> {
+    use odg_model::config::EncoderConfig;
+    use odg_model::model::encoder::qwen3_vl::Qwen3VlArch;
+    let dir =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../model/tests/fixtures/qwen3_vl_tiny_odg");
+    let arch =
+        Qwen3VlArch::from_file(&dir.join("config.json")).map_err(odg_model::ModelError::from)?;
+    let mut q = arch.to_model_config(3, Some(dir));
+    q.num_views = 3;
+    q.image_size = 16;
+    q.max_text_tokens = 16;
+    q.trainable = trainable;
+    let mut config = OdgModelConfig::tiny_for_tests();
+    config.encoder = EncoderConfig::Qwen3Vl(q);
+    Ok(config)
 }
 
 #[cfg(test)]

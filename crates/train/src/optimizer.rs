@@ -19,7 +19,8 @@ use crate::params::{HostTensor, param_ids, snapshot, write_back};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ParamGroup {
-    /// `encoder.*`: view patch encoder + fusion transformer.
+    /// `encoder.*`: view patch encoder + fusion transformer (minilm-views), or `qwen3_vl.*`:
+    /// the Qwen3-VL backbone when it is trainable (the paper's vision-language interface).
     VlInterface,
     /// `pointnet.*`.
     PointNet,
@@ -34,12 +35,12 @@ impl ParamGroup {
     pub fn of(path: &str) -> ParamGroup {
         let head = path.split('.').next().unwrap_or("");
         match head {
-            "encoder" => ParamGroup::VlInterface,
+            "encoder" | "qwen3_vl" => ParamGroup::VlInterface,
             "pointnet" => ParamGroup::PointNet,
             "dit" => ParamGroup::ActionHead,
             "affordance" => ParamGroup::AffordanceDecoder,
             other => panic!(
-                "ParamGroup::of: OdgModel has the fields encoder/pointnet/dit/affordance, got parameter {path:?} under {other:?}"
+                "ParamGroup::of: OdgModel has the fields encoder/qwen3_vl/pointnet/dit/affordance, got parameter {path:?} under {other:?}"
             ),
         }
     }

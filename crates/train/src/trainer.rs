@@ -12,7 +12,7 @@ use std::time::Instant;
 
 use burn::optim::GradientsParams;
 use burn::prelude::*;
-use odg_model::config::OdgModelConfig;
+use odg_model::config::{EncoderConfig, OdgModelConfig};
 use odg_model::data::ActionNormalizer;
 use odg_model::model::OdgModel;
 use odg_model::model::encoder::text::InstructionEncoder;
@@ -151,17 +151,6 @@ pub fn train(
 ) -> Result<TrainOutcome> {
     config.validate()?;
     model_config.validate()?;
-    // Refused before any (4B) backbone is loaded: this trainer feeds MiniLM states.
-    let odg_model::config::EncoderConfig::MinilmViews(minilm_views) = &model_config.encoder else {
-        return Err(odg_model::ModelError::InvalidConfig {
-            field: "encoder.kind".into(),
-            value: "\"qwen3-vl\"".into(),
-            expected: "\"minilm-views\": this trainer feeds MiniLM states; train qwen3-vl \
-                       models through odg_model::training with Qwen3VlPrompter observations"
-                .into(),
-        }
-        .into());
-    };
     let device = Device::flex().autodiff();
     let plain = Device::flex();
     let fresh = OdgModel::try_new(model_config, &device)?;
@@ -170,6 +159,17 @@ pub fn train(
         views: fresh.expected_view_shape(),
         action_dim: model_config.action_dim,
     };
+    let mut text = match &model_config.encoder {
+        // `from_config` honours the config's `text_init` (pretrained or seeded random MiniLM).
+        EncoderConfig::MinilmViews(minilm_views) => TextCache::new(
+            InstructionEncoder::from_config(minilm_views, &options.minilm_dir, &plain)?,
+            plain.clone(),
+        ),
+        // The backbone runs inside the model on the prompts' token ids and the views.
+        EncoderConfig::Qwen3Vl(_) => TextCache::qwen3_vl(fresh.prompter(model_config)?),
+    };
+    // Only the shapes and the prompter were needed: free it (a 4B backbone is ~18 GB).
+    drop(fresh);
     for (name, set, stage) in [
         ("coverage", &data.coverage, &config.coverage),
         ("alignment", &data.alignment, &config.alignment),
@@ -254,10 +254,6 @@ pub fn train(
     for l in kept {
         writeln!(metrics, "{l}").map_err(TrainError::io(&metrics_path))?;
     }
-
-    // `from_config` honours the config's `text_init` (pretrained or seeded random MiniLM).
-    let encoder = InstructionEncoder::from_config(minilm_views, &options.minilm_dir, &plain)?;
-    let mut text = TextCache::new(encoder, plain.clone());
 
     let total = config.total_steps();
     let bar = indicatif::ProgressBar::new(total);
@@ -625,5 +621,39 @@ mod tests {
         // The checkpoint itself loads.
         crate::checkpoint::load_model(&out.checkpoint_dir, &Device::flex())
             .expect("own checkpoint loads");
+    }
+
+    #[test]
+    fn the_trainer_trains_a_qwen3_vl_model_and_its_backbone_in_the_interface_group() {
+        let tc = tiny_train_config();
+        for trainable in [true, false] {
+            let mc = crate::fixture::tiny_qwen3_vl_config(trainable).expect("fixture config");
+            let data = TrainData {
+                coverage: examples(&mc, 4, 5, true),
+                alignment: examples(&mc, 2, 6, false),
+            };
+            let dir = tempfile::tempdir().expect("tempdir");
+            let out = train(&mc, &tc, &data, &options(dir.path(), false, None))
+                .expect("qwen3-vl training run");
+            assert_eq!(out.global_step, 6);
+            let last = out.last.as_ref().expect("steps ran");
+            assert!(last.loss.total.is_finite(), "loss {}", last.loss.total);
+            // The fixture's weights as loaded, against what training left.
+            let before = snapshot(&OdgModel::try_new(&mc, &Device::flex()).expect("builds"));
+            let after = snapshot(&out.model);
+            let backbone_changed = before
+                .iter()
+                .filter(|(k, _)| k.starts_with("qwen3_vl."))
+                .filter(|(k, v)| after[*k].values != v.values)
+                .count();
+            if trainable {
+                assert!(backbone_changed > 0, "a trainable backbone was not updated");
+            } else {
+                assert_eq!(backbone_changed, 0, "a frozen backbone was updated");
+            }
+            let reloaded = crate::checkpoint::load_model(&out.checkpoint_dir, &Device::flex())
+                .expect("checkpoint loads");
+            assert_eq!(reloaded.0.config, mc);
+        }
     }
 }
