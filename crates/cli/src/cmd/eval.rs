@@ -23,7 +23,9 @@ use odg_eval::samples::{SplitSel, build_samples, default_instructions, read_inst
         (share of grasps with >= 70% of contacts on the target part and none on an avoid part: \
         an objective stand-in for the paper's GPT-5 and human scores), seconds per grasp.\n\
         One JSON line per sample goes to DIR/results.jsonl as it completes; rerunning the same \
-        command resumes. `eval report DIR...` writes the tables."
+        command resumes. `eval report DIR...` writes the tables. --vlm-judge (off by default) \
+        also asks a VLM (OpenAI-compatible chat API) for a 0-10 score of every grasp from its \
+        renders and the instruction."
 )]
 pub struct Args {
     #[command(subcommand)]
