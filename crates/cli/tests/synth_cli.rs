@@ -55,11 +55,12 @@ fn synthesised_grasp_on_a_simple_object_passes_simulation() {
     let dir = scratch("one");
     let out = dir.to_str().unwrap();
     // Keep on the paper's protocol alone (the six-direction result is still recorded), at most
-    // 32 candidates for the one grasp asked for.
+    // 32 candidates for the one grasp asked for, in rounds of 8 (a round of the default 32 at
+    // 800 iterations is most of the test's time; ball/000 keeps about a third of them).
     let cfg = dir.join("synth.json");
     std::fs::write(
         &cfg,
-        r#"{"filters": {"require_six_direction_success": false}, "max_candidates_per_grasp": 32}"#,
+        r#"{"filters": {"require_six_direction_success": false}, "max_candidates_per_grasp": 32, "batch_size": 8}"#,
     )
     .unwrap();
     let o = synth(&[
