@@ -85,6 +85,10 @@ pub fn scene_mjcf(
         p.solver_iterations,
         -gravity
     );
+    // MuJoCo sizes the arena from the model (15 MiB here) and aborts the process when a
+    // contact-rich step outgrows it (seen in `eval`: 330 contacts, 1,336 constraint rows of a
+    // deeply penetrating sampled grasp). 64 MiB per MjData leaves room for such steps.
+    s.push_str("<size memory=\"64M\"/>");
     if let Some(h) = hand {
         s.push_str(&h.defaults_xml);
     }
