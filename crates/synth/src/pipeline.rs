@@ -793,36 +793,9 @@ pub fn synthesize_object<K: Kinematics>(
             if records.len() >= per_object {
                 continue;
             }
-            let arr = |a: &GraspAction| -> [f64; ACTION_DIM] {
-                a.to_vec().try_into().expect("an action has 31 numbers")
-            };
-            let t = &c.terms;
-            records.push(GraspRecord {
-                object_id: object.id.clone(),
-                category: object.category.clone(),
-                grasp_index: c.index as u32,
-                seed,
-                grasp: arr(&c.action),
-                pregrasp: arr(&pre),
-                squeeze: arr(&squeeze),
-                energy_total: t.total,
-                energy_force_closure: t.force_closure,
-                energy_distance_m: t.distance_m,
-                energy_penetration_object_m: t.penetration_object_m,
-                energy_penetration_hand_m: t.penetration_hand_m,
-                energy_self_penetration_m: t.self_penetration_m,
-                energy_joint_limits_rad: t.joint_limits_rad,
-                penetration_depth_m: depth,
-                contact_links: contacts.iter().map(|c| c.0.clone()).collect(),
-                contact_parts: contacts.iter().map(|c| c.1.clone()).collect(),
-                contact_shares: contacts.iter().map(|c| c.2).collect(),
-                sim_paper_success: sim.paper_success(),
-                sim_paper_displacement_m: sim.paper.as_ref().map_or(f64::NAN, |p| p.displacement_m),
-                sim_six_success: sim.six_dir_success(),
-                sim_six_directions_passed: sim.six_dir.as_ref().map_or(0, |s| {
-                    s.directions.iter().filter(|d| d.success).count() as i32
-                }),
-            });
+            records.push(grasp_record(
+                object, seed, c, depth, &contacts, &pre, &squeeze, &sim,
+            ));
         }
     }
     let kept = records.len();
@@ -863,6 +836,51 @@ pub fn synthesize_object<K: Kinematics>(
         failures,
     };
     Ok((records, summary, stages))
+}
+
+/// The shard record of a kept candidate: its grasp, pregrasp and squeeze, energies, depth,
+/// contacts (link, part, share) and both protocols' results.
+#[allow(clippy::too_many_arguments)]
+pub fn grasp_record(
+    object: &PreparedObject,
+    seed: u64,
+    c: &Candidate,
+    depth: f64,
+    contacts: &[(String, String, f64)],
+    pre: &GraspAction,
+    squeeze: &GraspAction,
+    sim: &odg_sim::GraspEvaluation,
+) -> GraspRecord {
+    let arr = |a: &GraspAction| -> [f64; ACTION_DIM] {
+        a.to_vec().try_into().expect("an action has 31 numbers")
+    };
+    let t = &c.terms;
+    GraspRecord {
+        object_id: object.id.clone(),
+        category: object.category.clone(),
+        grasp_index: c.index as u32,
+        seed,
+        grasp: arr(&c.action),
+        pregrasp: arr(pre),
+        squeeze: arr(squeeze),
+        energy_total: t.total,
+        energy_force_closure: t.force_closure,
+        energy_distance_m: t.distance_m,
+        energy_penetration_object_m: t.penetration_object_m,
+        energy_penetration_hand_m: t.penetration_hand_m,
+        energy_self_penetration_m: t.self_penetration_m,
+        energy_joint_limits_rad: t.joint_limits_rad,
+        penetration_depth_m: depth,
+        contact_links: contacts.iter().map(|c| c.0.clone()).collect(),
+        contact_parts: contacts.iter().map(|c| c.1.clone()).collect(),
+        contact_shares: contacts.iter().map(|c| c.2).collect(),
+        sim_paper_success: sim.paper_success(),
+        sim_paper_displacement_m: sim.paper.as_ref().map_or(f64::NAN, |p| p.displacement_m),
+        sim_six_success: sim.six_dir_success(),
+        sim_six_directions_passed: sim.six_dir.as_ref().map_or(0, |s| {
+            s.directions.iter().filter(|d| d.success).count() as i32
+        }),
+    }
 }
 
 #[cfg(test)]
