@@ -65,6 +65,11 @@ pub struct PhysicsConfig {
     pub noslip_iterations: u32,
     /// Main solver iterations. Default 100 (MuJoCo's default).
     pub solver_iterations: u32,
+    /// Arena of each simulation state (`<size memory>`), KiB: contacts, constraint rows and
+    /// MuJoCo's stack. Default 65,536 (64 MiB): MuJoCo's own sizing (15 MiB for these scenes)
+    /// overflowed on a contact-rich step of a deeply penetrating sampled grasp (330 contacts,
+    /// 1,336 constraint rows). An overflow is [`crate::SimError::MujocoFatal`] for that grasp.
+    pub arena_kib: u32,
 }
 
 impl Default for PhysicsConfig {
@@ -76,6 +81,7 @@ impl Default for PhysicsConfig {
             impratio: 10.0,
             noslip_iterations: 2,
             solver_iterations: 100,
+            arena_kib: 64 * 1024,
         }
     }
 }
@@ -292,6 +298,7 @@ impl SimConfig {
         positive("physics.timestep_s", self.physics.timestep_s)?;
         nonneg("physics.impratio", self.physics.impratio)?;
         count("physics.solver_iterations", self.physics.solver_iterations)?;
+        count("physics.arena_kib", self.physics.arena_kib)?;
         positive("object.mass_kg", self.object.mass_kg)?;
         nonneg("object.sliding_friction", self.object.sliding_friction)?;
         nonneg(

@@ -27,6 +27,11 @@ pub enum SimError {
     /// (bad qpos / qvel / qacc): the grasp is recorded as failed with this error.
     #[error("simulation diverged during {stage}: {reason}")]
     Diverged { stage: String, reason: String },
+    /// MuJoCo raised a fatal error (`mju_error`: stack or arena overflow, corrupt data) while
+    /// stepping; the grasp is recorded as failed with this error and the run goes on.
+    /// Fix: if it recurs, raise the scene arena (`<size memory>`, see docs/SIM.md).
+    #[error("MuJoCo fatal error during {stage}: {message}")]
+    MujocoFatal { stage: String, message: String },
     /// A configuration value is out of its documented range. Fix: use the documented range.
     #[error("config field {field} = {value}: {expected}")]
     Config {

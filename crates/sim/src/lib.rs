@@ -17,6 +17,7 @@ pub mod config;
 pub mod decompose;
 pub mod demo;
 pub mod error;
+pub mod fatal;
 pub mod hand_mjcf;
 pub mod object;
 pub mod result;

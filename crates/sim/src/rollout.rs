@@ -51,7 +51,11 @@ impl<'m> Rollout<'m> {
     /// Resets everything (time, velocities, warm start, warnings, applied forces) and puts the
     /// hand root at `world_from_root`, the finger joints at `joints_rad` with the drives
     /// targeting them, the object at the origin at rest.
-    pub fn reset(&mut self, world_from_root: &Iso3, joints_rad: &[f64; NUM_FINGER_JOINTS]) {
+    pub fn reset(
+        &mut self,
+        world_from_root: &Iso3,
+        joints_rad: &[f64; NUM_FINGER_JOINTS],
+    ) -> Result<(), SimError> {
         self.data.reset();
         self.set_root(world_from_root);
         let qpos = self.data.qpos_mut();
@@ -59,7 +63,7 @@ impl<'m> Rollout<'m> {
             qpos[adr] = joints_rad[k];
         }
         self.set_targets(joints_rad);
-        self.data.forward();
+        crate::fatal::forward(&mut self.data, "the reset to the start pose")
     }
 
     /// Moves the (mocap) hand root; no-op in a scene without a hand.
@@ -88,7 +92,7 @@ impl<'m> Rollout<'m> {
     /// Steps `n` times; fails if MuJoCo reports an instability or the state is not finite.
     pub fn step_n(&mut self, n: u32, stage: &str) -> Result<(), SimError> {
         for _ in 0..n {
-            self.data.step();
+            crate::fatal::step(&mut self.data, stage)?;
         }
         let warnings = self.data.warning();
         for (w, what) in INSTABILITY_WARNINGS {

@@ -85,10 +85,9 @@ pub fn scene_mjcf(
         p.solver_iterations,
         -gravity
     );
-    // MuJoCo sizes the arena from the model (15 MiB here) and aborts the process when a
-    // contact-rich step outgrows it (seen in `eval`: 330 contacts, 1,336 constraint rows of a
-    // deeply penetrating sampled grasp). 64 MiB per MjData leaves room for such steps.
-    s.push_str("<size memory=\"64M\"/>");
+    // MuJoCo sizes the arena from the model (15 MiB here), too small for a contact-rich step
+    // of a deeply penetrating grasp; see `PhysicsConfig::arena_kib`.
+    let _ = write!(s, "<size memory=\"{}K\"/>", p.arena_kib);
     if let Some(h) = hand {
         s.push_str(&h.defaults_xml);
     }
@@ -174,6 +173,8 @@ impl Scene {
         config: &SimConfig,
     ) -> Result<Self, SimError> {
         let mjcf = scene_mjcf(hand, object, motion, config);
+        // Before any thread steps this scene: MuJoCo errors become `SimError::MujocoFatal`.
+        crate::fatal::install_handler();
         let model = MjModel::from_xml_string(&mjcf).map_err(|e| {
             let reason = e.to_string();
             if reason.contains("object_piece") {

@@ -293,7 +293,7 @@ impl Simulator {
         g: &PreparedGrasp,
     ) -> Result<(PaperOutcome, f64), SimError> {
         let c = &self.config.paper;
-        r.reset(&g.grasp_root, &g.grasp_joints);
+        r.reset(&g.grasp_root, &g.grasp_joints)?;
         let penetration = r.hand_object_penetration_m();
         let start = r.object_state();
         let total = self.steps_for(c.duration_s);
@@ -346,7 +346,7 @@ impl Simulator {
         g: &PreparedGrasp,
     ) -> Result<(SixDirOutcome, f64), SimError> {
         let c = &self.config.six_dir;
-        r.reset(&g.pre_root, &g.pre_joints);
+        r.reset(&g.pre_root, &g.pre_joints)?;
         let penetration = r.hand_object_penetration_m();
         if penetration > c.max_initial_penetration_m {
             return Ok((
@@ -364,7 +364,7 @@ impl Simulator {
         let checks = self.steps_for(c.duration_s).div_ceil(c.check_every_steps);
         let mut directions = Vec::with_capacity(6);
         for dir in Direction::ALL {
-            r.reset(&g.pre_root, &g.pre_joints);
+            r.reset(&g.pre_root, &g.pre_joints)?;
             // Two separate linear stages, as DexGraspBench (merging them lowers success).
             for (from_root, from_q, to_root, to_q) in [
                 (&g.pre_root, &g.pre_joints, &g.grasp_root, &g.grasp_joints),
@@ -467,11 +467,11 @@ impl Simulator {
             &mut warnings,
         );
         let mut r = Rollout::new(&self.settle);
-        r.reset(&g.grasp_root, &g.grasp_joints);
+        r.reset(&g.grasp_root, &g.grasp_joints)?;
         let initial_penetration_m = r.hand_object_penetration_m();
         r.set_targets(&targets);
         r.step_n(steps, "driving to targets")?;
-        r.data.forward();
+        crate::fatal::forward(&mut r.data, "driving to targets")?;
         Ok(SettleOutcome {
             settled: GraspAction {
                 joints_rad: r.finger_joints(),
@@ -532,7 +532,7 @@ impl Simulator {
             false
         };
         let mut r = Rollout::new(scene);
-        r.reset(&g.grasp_root, &g.grasp_joints);
+        r.reset(&g.grasp_root, &g.grasp_joints)?;
         let initial_penetration_m = r.hand_object_penetration_m();
         let mut targets = g.grasp_joints;
         let mut stopped = [false; NUM_FINGER_JOINTS];
@@ -579,7 +579,7 @@ impl Simulator {
             r.step_n(steps_per_increment, "closing onto the object")?;
         }
         r.step_n(50, "resting after closing")?;
-        r.data.forward();
+        crate::fatal::forward(&mut r.data, "resting after closing")?;
         let settled = clamp_joints(
             &r.finger_joints(),
             &scene.finger_range_rad,
@@ -608,10 +608,10 @@ impl Simulator {
             squeeze: None,
         };
         let g = self.prepare(&parsed)?;
-        r.reset(&g.grasp_root, &g.grasp_joints);
+        r.reset(&g.grasp_root, &g.grasp_joints)?;
         let initial_penetration_m = r.hand_object_penetration_m();
         r.step_n(self.config.settle.steps, "settling")?;
-        r.data.forward();
+        crate::fatal::forward(&mut r.data, "settling")?;
         Ok(SettleOutcome {
             // MuJoCo's joint limits are soft: a settled joint may sit a hair outside them.
             settled: GraspAction {

@@ -283,3 +283,24 @@ fn early_exit_options_keep_every_verdict_and_cut_failed_rollouts_short() {
     let six = dropped.six_dir.as_ref().unwrap();
     assert!(!six.success && six.directions.len() < 6, "{six:?}");
 }
+
+#[test]
+fn a_mujoco_fatal_error_fails_the_grasp_and_the_batch_goes_on() {
+    // 64 KiB of arena cannot hold the hand's contacts: MuJoCo raises its fatal stack overflow.
+    let mut config = SimConfig::default();
+    config.physics.arena_kib = 64;
+    let tiny = Simulator::try_new(&demo_cylinder(), &config).expect("the scene compiles");
+    let g = demo_grasp();
+    let batch = tiny.evaluate_batch(&[g.clone(), g.clone()], Protocol::Both);
+    for e in &batch {
+        let error = e.error.as_deref().unwrap_or_default();
+        assert!(
+            error.contains("MuJoCo fatal error") && error.contains("increase <size memory"),
+            "each grasp is a failure carrying MuJoCo's message: {e:?}"
+        );
+        assert!(!e.paper_success() && !e.six_dir_success(), "{e:?}");
+    }
+    // The process and its threads go on: the default arena simulates the same grasp.
+    let e = sim().evaluate(0, g, Protocol::Both);
+    assert!(e.error.is_none() && e.paper_success(), "{e:?}");
+}
