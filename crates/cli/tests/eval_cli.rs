@@ -115,6 +115,66 @@ fn eval_writes_one_record_per_sample_with_every_metric_and_resumes() {
     assert!(String::from_utf8_lossy(&other.stderr).contains("run.json"));
 }
 
+/// Issue 10 item 6: a simulator crash is a recorded failure, not an aborted run. A 16 KiB
+/// arena lets the scene compile, but MuJoCo raises its fatal stack overflow in the first
+/// forward pass of every grasp with the hand on the object (its default handler would `exit(1)`
+/// the whole run at the first). affopt's grasps touch the object.
+#[test]
+fn a_mujoco_fatal_error_is_each_grasps_recorded_failure_and_the_run_finishes() {
+    let out = tempfile::tempdir().expect("tempdir");
+    let o = out.path().join("run");
+    let config = out.path().join("tiny_arena.json");
+    std::fs::write(&config, r#"{"physics": {"arena_kib": 16}}"#).expect("write config");
+    let args = [
+        "--method",
+        "affopt",
+        "--affopt-steps",
+        "20",
+        "--split",
+        "func-seen",
+        "--trials",
+        "2",
+        "--max-samples",
+        "2",
+        "--sim-config",
+        config.to_str().expect("utf8"),
+        "--out",
+        o.to_str().expect("utf8"),
+    ];
+    let r = eval(&args);
+    assert!(
+        r.status.success(),
+        "the run finishes: {}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    let recs = records(&o);
+    assert_eq!(recs.len(), 2, "both samples are recorded");
+    for rec in &recs {
+        let grasps = rec["grasps"].as_array().expect("grasps");
+        assert_eq!(grasps.len(), 2, "{rec}");
+        for g in grasps {
+            let error = g["error"].as_str().unwrap_or_default();
+            assert!(
+                error.contains("MuJoCo fatal error") && error.contains("stack overflow"),
+                "the grasp carries MuJoCo's message: {g}"
+            );
+            assert_eq!(g["paper_success"], false, "{g}");
+            assert_eq!(g["six_dir_success"], false, "{g}");
+        }
+    }
+    let run_json = std::fs::read_to_string(o.join("run.json")).expect("run.json");
+    assert!(
+        run_json.contains("\"arena_kib\":16"),
+        "recorded: {run_json}"
+    );
+    // A resume without the same simulation settings is refused.
+    let mut default_sim: Vec<&str> = args.to_vec();
+    default_sim.drain(10..12);
+    let again = eval(&default_sim);
+    assert!(!again.status.success());
+    assert!(String::from_utf8_lossy(&again.stderr).contains("run.json"));
+}
+
 #[test]
 fn instructions_file_is_evaluated_on_that_categorys_test_instances() {
     let out = tempfile::tempdir().expect("tempdir");

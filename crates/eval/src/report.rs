@@ -532,6 +532,7 @@ mod tests {
             squeeze: true,
             ablation: Some("w/o affordance grounding".into()),
             judge: Some("judge-model @ http://127.0.0.1:1/v1".into()),
+            sim: None,
         };
         std::fs::write(
             run.join("run.json"),

@@ -72,6 +72,9 @@ pub struct RunSettings {
     /// The VLM judge that scored every grasp ([`GraspJudge::name`]), if one did.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub judge: Option<String>,
+    /// Simulation settings other than the documented defaults (`eval --sim-config`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sim: Option<SimConfig>,
 }
 
 /// One grasp's results.
@@ -174,7 +177,7 @@ struct ObjectCtx {
     metrics: std::result::Result<(MetricsObject, Simulator), String>,
 }
 
-fn object_ctx(pool: &ObjectPool, id: &str) -> ObjectCtx {
+fn object_ctx(pool: &ObjectPool, id: &str, sim_config: &SimConfig) -> ObjectCtx {
     let build = || -> std::result::Result<(MetricsObject, Simulator), String> {
         let asset = pool.asset(id).map_err(|e| e.to_string())?;
         let names = asset.parts.iter().map(|p| p.name.clone()).collect();
@@ -189,8 +192,8 @@ fn object_ctx(pool: &ObjectPool, id: &str) -> ObjectCtx {
             MetricsConfig::default().voxel_size_m,
         )
         .map_err(|e| format!("metrics solid: {e}"))?;
-        let sim = Simulator::try_new(&asset.mesh, &SimConfig::default())
-            .map_err(|e| format!("simulator: {e}"))?;
+        let sim =
+            Simulator::try_new(&asset.mesh, sim_config).map_err(|e| format!("simulator: {e}"))?;
         Ok((mo, sim))
     };
     ObjectCtx {
@@ -341,11 +344,12 @@ pub fn run_eval_judged(
         .expect("the template is valid")
         .progress_chars("=> "),
     );
+    let sim_config = settings.sim.clone().unwrap_or_default();
     let mut ctx: Option<ObjectCtx> = None;
     for sample in &todo {
         bar.set_message(sample.object_id.clone());
         if ctx.as_ref().is_none_or(|c| c.id != sample.object_id) {
-            ctx = Some(object_ctx(&pool, &sample.object_id));
+            ctx = Some(object_ctx(&pool, &sample.object_id, &sim_config));
         }
         let seed = settings.seed ^ fnv1a(&sample.key);
         let c = ctx.as_ref().expect("set above");
@@ -450,6 +454,7 @@ mod tests {
             squeeze: false,
             ablation: None,
             judge: None,
+            sim: None,
         };
         let mut src = FarAway {
             panic_on: Some(samples[1].key.clone()),

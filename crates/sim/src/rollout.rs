@@ -63,7 +63,24 @@ impl<'m> Rollout<'m> {
             qpos[adr] = joints_rad[k];
         }
         self.set_targets(joints_rad);
-        crate::fatal::forward(&mut self.data, "the reset to the start pose")
+        let forwarded = crate::fatal::forward(&mut self.data, "the reset to the start pose");
+        self.renew_after_fatal(forwarded)
+    }
+
+    /// `mj_forward` (positions, contacts, forces of the current state), e.g. before reading
+    /// contacts after the last step.
+    pub fn forward(&mut self, stage: &str) -> Result<(), SimError> {
+        let forwarded = crate::fatal::forward(&mut self.data, stage);
+        self.renew_after_fatal(forwarded)
+    }
+
+    /// After a MuJoCo fatal error the state is left mid-call (stack marks, arena): replace it
+    /// with a fresh one, so the next grasp on this worker does not depend on the failed one.
+    fn renew_after_fatal(&mut self, result: Result<(), SimError>) -> Result<(), SimError> {
+        if let Err(SimError::MujocoFatal { .. }) = &result {
+            self.data = MjData::new(&self.scene.model);
+        }
+        result
     }
 
     /// Moves the (mocap) hand root; no-op in a scene without a hand.
@@ -92,7 +109,8 @@ impl<'m> Rollout<'m> {
     /// Steps `n` times; fails if MuJoCo reports an instability or the state is not finite.
     pub fn step_n(&mut self, n: u32, stage: &str) -> Result<(), SimError> {
         for _ in 0..n {
-            crate::fatal::step(&mut self.data, stage)?;
+            let stepped = crate::fatal::step(&mut self.data, stage);
+            self.renew_after_fatal(stepped)?;
         }
         let warnings = self.data.warning();
         for (w, what) in INSTABILITY_WARNINGS {

@@ -471,7 +471,7 @@ impl Simulator {
         let initial_penetration_m = r.hand_object_penetration_m();
         r.set_targets(&targets);
         r.step_n(steps, "driving to targets")?;
-        crate::fatal::forward(&mut r.data, "driving to targets")?;
+        r.forward("driving to targets")?;
         Ok(SettleOutcome {
             settled: GraspAction {
                 joints_rad: r.finger_joints(),
@@ -579,7 +579,7 @@ impl Simulator {
             r.step_n(steps_per_increment, "closing onto the object")?;
         }
         r.step_n(50, "resting after closing")?;
-        crate::fatal::forward(&mut r.data, "resting after closing")?;
+        r.forward("resting after closing")?;
         let settled = clamp_joints(
             &r.finger_joints(),
             &scene.finger_range_rad,
@@ -611,7 +611,7 @@ impl Simulator {
         r.reset(&g.grasp_root, &g.grasp_joints)?;
         let initial_penetration_m = r.hand_object_penetration_m();
         r.step_n(self.config.settle.steps, "settling")?;
-        crate::fatal::forward(&mut r.data, "settling")?;
+        r.forward("settling")?;
         Ok(SettleOutcome {
             // MuJoCo's joint limits are soft: a settled joint may sit a hair outside them.
             settled: GraspAction {

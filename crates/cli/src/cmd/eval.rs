@@ -80,6 +80,10 @@ struct RunArgs {
     /// Do not give the grasps the paper's squeezing refinement in simulation.
     #[arg(long)]
     no_squeeze: bool,
+    /// Simulation settings as JSON (`SimConfig`, unknown keys rejected; docs/SIM.md), recorded
+    /// in run.json. Default: the documented defaults.
+    #[arg(long, value_name = "FILE")]
+    sim_config: Option<PathBuf>,
     /// Also score every grasp 0–10 with a VLM judge (off by default): the grasp views (palm,
     /// back, finger) and the object views (front, side, top) with the instruction, through the
     /// OpenAI-compatible chat API; per-grasp scores in results.jsonl, means in the tables.
@@ -253,6 +257,10 @@ fn evaluate(a: RunArgs) -> Result<()> {
         squeeze,
         ablation: checkpoint_ablation(&a)?,
         judge: judge.as_ref().map(|j| j.name()),
+        sim: match &a.sim_config {
+            Some(path) => Some(crate::cmd::sim::load_config(Some(path))?),
+            None => None,
+        },
     };
     eprintln!(
         "{} samples × {} trials ({} split); results in {}",

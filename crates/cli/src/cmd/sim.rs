@@ -131,7 +131,8 @@ pub fn run(args: Args) -> Result<()> {
     }
 }
 
-fn load_config(path: Option<&Path>) -> Result<SimConfig> {
+/// `--config` / `--sim-config`: a `SimConfig` JSON file, parsed and validated, or the defaults.
+pub(crate) fn load_config(path: Option<&Path>) -> Result<SimConfig> {
     let Some(path) = path else {
         return Ok(SimConfig::default());
     };
