@@ -74,6 +74,9 @@ pub struct HandGeometry {
     pub spheres: Vec<LinkSphere>,
     /// Index pairs into `spheres` that may not overlap (different, non-adjacent links).
     pub self_collision_pairs: Vec<(usize, usize)>,
+    /// `self_collision_pairs` grouped for culling (build with
+    /// [`crate::energy::self_penetration::SelfCollisionIndex::new`]).
+    pub self_collision_index: crate::energy::self_penetration::SelfCollisionIndex,
     /// Finger joint limits `[lower, upper]`, radians, MJCF order.
     pub joint_limits_rad: [[f64; 2]; NUM_FINGER_JOINTS],
     /// The palm, for initialisation and pregrasp back-off.
@@ -116,6 +119,17 @@ impl HandGeometry {
                     "self-collision pair ({a}, {b}) out of range"
                 )));
             }
+        }
+        if self.self_collision_index
+            != crate::energy::self_penetration::SelfCollisionIndex::new(
+                &self.spheres,
+                &self.self_collision_pairs,
+                n,
+            )
+        {
+            return Err(SynthError::BadHand(
+                "self_collision_index was not built from these spheres and pairs".into(),
+            ));
         }
         if self
             .fingertip_groups

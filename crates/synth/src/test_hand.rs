@@ -88,6 +88,11 @@ impl TestHand {
             link_names: (0..n).map(|l| format!("link{l}")).collect(),
             surface_points: contact_candidates.clone(),
             contact_candidates,
+            self_collision_index: crate::energy::self_penetration::SelfCollisionIndex::new(
+                &spheres,
+                &self_collision_pairs,
+                n,
+            ),
             spheres,
             self_collision_pairs,
             joint_limits_rad,

@@ -7,6 +7,7 @@
 //! the root at the reference pose.
 
 use crate::energy::SynthHand;
+use crate::energy::self_penetration::SelfCollisionIndex;
 use crate::error::SynthError;
 use crate::kinematics::{
     HandGeometry, Kinematics, LinkPoint, LinkSphere, PalmFrame, PointJacobian,
@@ -97,6 +98,11 @@ pub fn synth_hand(hand: HandModel) -> Result<SynthHand<HandModel>, SynthError> {
         link_names: hand.links().iter().map(|l| l.name.clone()).collect(),
         contact_candidates,
         surface_points,
+        self_collision_index: SelfCollisionIndex::new(
+            &spheres,
+            &self_collision_pairs,
+            hand.links().len(),
+        ),
         spheres,
         self_collision_pairs,
         joint_limits_rad,
@@ -162,10 +168,10 @@ fn palm_frame(hand: &HandModel, candidates: &[LinkPoint]) -> Result<PalmFrame, S
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    fn shadow() -> SynthHand<HandModel> {
+    pub(crate) fn shadow() -> SynthHand<HandModel> {
         let hand = HandModel::try_shadow_default().expect("Shadow Hand (run bash scripts/setup)");
         synth_hand(hand).unwrap()
     }
