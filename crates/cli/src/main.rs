@@ -105,3 +105,16 @@ fn main() -> ExitCode {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Cli;
+    use clap::CommandFactory;
+
+    /// clap checks argument ids only when a command is parsed; this checks every subcommand
+    /// at once (two flattened flag groups with the same id fail here, not in a user's run).
+    #[test]
+    fn every_subcommand_has_unique_well_formed_arguments() {
+        Cli::command().debug_assert();
+    }
+}

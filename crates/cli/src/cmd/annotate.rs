@@ -1,9 +1,10 @@
 //! `opendexgrasp annotate`: label every grasp of an OpenDex-Scale folder with the paper's
 //! schema `{functional, descriptions[5], instructions[5]}`.
 
+use super::vlm_args::VlmArgs;
 use anyhow::{Context, Result, bail};
-use odg_annotate::vlm::{ENV_API_KEY, ENV_BASE_URL, ENV_MODEL};
-use odg_annotate::{OfflineAnnotator, VlmClient, VlmConfig};
+use odg_annotate::vlm::{ENV_BASE_URL, ENV_MODEL};
+use odg_annotate::{OfflineAnnotator, VlmClient};
 use odg_data::{AnnotateOptions, Annotator, HandContext, annotate_scale};
 use odg_objects::ObjectPool;
 use std::path::PathBuf;
@@ -53,46 +54,20 @@ pub struct Args {
     /// Annotate at most this many new grasps.
     #[arg(long)]
     limit: Option<usize>,
-    /// VLM API base URL, e.g. http://127.0.0.1:8000/v1 (env OPENDEXGRASP_VLM_BASE_URL).
-    #[arg(long, value_name = "URL")]
-    vlm_base_url: Option<String>,
-    /// VLM model name (env OPENDEXGRASP_VLM_MODEL).
-    #[arg(long)]
-    vlm_model: Option<String>,
-    /// VLM API key (env OPENDEXGRASP_VLM_API_KEY; none sends no Authorization header).
-    #[arg(long)]
-    vlm_api_key: Option<String>,
-    /// Per-request timeout, seconds.
-    #[arg(long, default_value_t = 120.0)]
-    vlm_timeout_s: f64,
-    /// Requests per grasp in all.
-    #[arg(long, default_value_t = 5)]
-    vlm_max_attempts: u32,
-    /// First retry backoff, seconds (doubles per retry, capped at 30 s, jittered ×[0.5, 1)).
-    #[arg(long, default_value_t = 1.0)]
-    vlm_backoff_s: f64,
+    #[command(flatten)]
+    vlm: VlmArgs,
     /// Side of the six views sent to the VLM, pixels.
     #[arg(long, default_value_t = 448)]
     vlm_view_px: u32,
-    /// PEM file of the CA an https VLM endpoint's certificate must chain to, instead of the
-    /// public roots (a self-hosted server with a private or self-signed CA).
-    #[arg(long, value_name = "PEM")]
-    vlm_ca_cert: Option<PathBuf>,
     /// Print the report as JSON.
     #[arg(long)]
     json: bool,
 }
 
-fn env(name: &str) -> Option<String> {
-    std::env::var(name).ok().filter(|v| !v.trim().is_empty())
-}
-
 pub fn run(args: Args) -> Result<()> {
-    let base_url = args.vlm_base_url.clone().or_else(|| env(ENV_BASE_URL));
-    let model = args.vlm_model.clone().or_else(|| env(ENV_MODEL));
-    let key = args.vlm_api_key.clone().or_else(|| env(ENV_API_KEY));
+    let vlm = args.vlm.config();
     let which = match args.annotator {
-        Which::Auto if base_url.is_some() && model.is_some() => Which::Vlm,
+        Which::Auto if vlm.is_some() => Which::Vlm,
         Which::Auto => {
             eprintln!(
                 "no VLM configured (--vlm-base-url/--vlm-model or {ENV_BASE_URL}/{ENV_MODEL}): using the offline stand-in annotator"
@@ -103,17 +78,11 @@ pub fn run(args: Args) -> Result<()> {
     };
     let annotator = match which {
         Which::Vlm => {
-            let (Some(url), Some(model)) = (base_url, model) else {
+            let Some(c) = vlm else {
                 bail!(
                     "--annotator vlm needs --vlm-base-url (or {ENV_BASE_URL}) and --vlm-model (or {ENV_MODEL})"
                 );
             };
-            let mut c = VlmConfig::new(&url, &model, key);
-            c.timeout_s = args.vlm_timeout_s;
-            c.max_attempts = args.vlm_max_attempts;
-            c.backoff_base_s = args.vlm_backoff_s;
-            c.backoff_max_s = c.backoff_max_s.max(args.vlm_backoff_s);
-            c.ca_cert_pem = args.vlm_ca_cert.clone();
             Annotator::Vlm(VlmClient::try_new(c).context("VLM settings")?)
         }
         _ => Annotator::Offline(OfflineAnnotator {

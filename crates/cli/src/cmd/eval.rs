@@ -3,6 +3,8 @@
 
 use std::path::PathBuf;
 
+use super::vlm_args::VlmArgs;
+
 use anyhow::{Context, Result, bail};
 use clap::Subcommand;
 use odg_core::grasp_file::ParsedGrasp;
@@ -89,58 +91,26 @@ struct RunArgs {
     /// OpenAI-compatible chat API; per-grasp scores in results.jsonl, means in the tables.
     #[arg(long)]
     vlm_judge: bool,
-    /// The judge's API base URL, e.g. http://127.0.0.1:8000/v1 (env OPENDEXGRASP_VLM_BASE_URL).
-    #[arg(long, value_name = "URL", alias = "vlm-base-url")]
-    vlm_url: Option<String>,
-    /// The judge's model name (env OPENDEXGRASP_VLM_MODEL).
-    #[arg(long)]
-    vlm_model: Option<String>,
-    /// The judge's API key (env OPENDEXGRASP_VLM_API_KEY; none sends no Authorization header).
-    #[arg(long)]
-    vlm_api_key: Option<String>,
-    /// Per-request timeout of the judge, seconds.
-    #[arg(long, default_value_t = 120.0)]
-    vlm_timeout_s: f64,
-    /// Judge requests per grasp in all.
-    #[arg(long, default_value_t = 5)]
-    vlm_max_attempts: u32,
-    /// First retry backoff of the judge, seconds (doubles per retry, capped at 30 s).
-    #[arg(long, default_value_t = 1.0)]
-    vlm_backoff_s: f64,
+    // The judge's endpoint: the annotator's flags (`--vlm-url` is an alias of `--vlm-base-url`).
+    #[command(flatten)]
+    vlm: VlmArgs,
     /// Side of the six views sent to the judge, pixels.
     #[arg(long, default_value_t = odg_eval::judge::JUDGE_VIEW_PX)]
     vlm_view_px: u32,
-    /// PEM file of the CA an https judge endpoint's certificate must chain to.
-    #[arg(long, value_name = "PEM")]
-    vlm_ca_cert: Option<PathBuf>,
 }
 
 /// The VLM judge of `--vlm-judge` (flags, else the annotator's environment variables).
 fn make_judge(a: &RunArgs) -> Result<Option<odg_eval::judge::VlmJudge>> {
-    use odg_annotate::vlm::{ENV_API_KEY, ENV_BASE_URL, ENV_MODEL, VlmConfig};
-    let env = |name: &str| std::env::var(name).ok().filter(|v| !v.trim().is_empty());
+    use odg_annotate::vlm::{ENV_BASE_URL, ENV_MODEL};
     if !a.vlm_judge {
-        if a.vlm_url.is_some() || a.vlm_model.is_some() {
+        if a.vlm.any_flag_given() {
             bail!("--vlm-url / --vlm-model need --vlm-judge (the judge is off by default)");
         }
         return Ok(None);
     }
-    let (Some(url), Some(model)) = (
-        a.vlm_url.clone().or_else(|| env(ENV_BASE_URL)),
-        a.vlm_model.clone().or_else(|| env(ENV_MODEL)),
-    ) else {
+    let Some(c) = a.vlm.config() else {
         bail!("--vlm-judge needs --vlm-url (or {ENV_BASE_URL}) and --vlm-model (or {ENV_MODEL})");
     };
-    let mut c = VlmConfig::new(
-        &url,
-        &model,
-        a.vlm_api_key.clone().or_else(|| env(ENV_API_KEY)),
-    );
-    c.timeout_s = a.vlm_timeout_s;
-    c.max_attempts = a.vlm_max_attempts;
-    c.backoff_base_s = a.vlm_backoff_s;
-    c.backoff_max_s = c.backoff_max_s.max(a.vlm_backoff_s);
-    c.ca_cert_pem = a.vlm_ca_cert.clone();
     Ok(Some(
         odg_eval::judge::VlmJudge::try_new(c, a.vlm_view_px).context("--vlm-judge settings")?,
     ))

@@ -16,3 +16,4 @@ pub mod sim;
 pub mod synth;
 pub mod train;
 pub mod transfer;
+pub mod vlm_args;
