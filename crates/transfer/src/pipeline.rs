@@ -198,6 +198,26 @@ pub fn same_part_share(
         .sum()
 }
 
+/// Why a transfer is rejected for its depth: in mm to 0.01, so a value just over the limit
+/// does not print as the limit itself.
+fn depth_rejection(depth_m: f64, limit_m: f64) -> String {
+    format!(
+        "penetration {:.2} mm above {:.2} mm",
+        1e3 * depth_m,
+        1e3 * limit_m
+    )
+}
+
+/// Why a transfer is rejected for its same-part share (to 0.1 %; an empty share, −0.0 from
+/// an empty sum, prints as 0).
+fn share_rejection(share: f64, min_share: f64) -> String {
+    format!(
+        "{:.1} % of contacts on the same part, below {:.1} %",
+        100.0 * share + 0.0,
+        100.0 * min_share
+    )
+}
+
 /// Transfers `demo` (a grasp on `source`) to `target` through the pair's shape space
 /// (steps 4–8) and validates it. Returns the report and, when kept, the record.
 pub fn transfer_one<K: Kinematics>(
@@ -278,16 +298,9 @@ pub fn transfer_one<K: Kinematics>(
     } else if v.require_six_direction_success && !sim.six_dir_success() {
         Some("fails the six-direction protocol".into())
     } else if depth > v.max_penetration_depth_m {
-        Some(format!(
-            "penetration {depth:.4} m above {:.4} m",
-            v.max_penetration_depth_m
-        ))
+        Some(depth_rejection(depth, v.max_penetration_depth_m))
     } else if same < v.min_same_part_share {
-        Some(format!(
-            "{:.0} % of contacts on the same part, below {:.0} %",
-            100.0 * same,
-            100.0 * v.min_same_part_share
-        ))
+        Some(share_rejection(same, v.min_same_part_share))
     } else {
         None
     };
@@ -360,4 +373,29 @@ pub fn prepare(pool: &ObjectPool, id: &str, seed: u64) -> Result<PreparedObject,
         id: id.into(),
         reason: e.to_string(),
     })
+}
+
+#[cfg(test)]
+mod rejection_tests {
+    use super::{depth_rejection, share_rejection};
+
+    #[test]
+    fn a_value_just_past_a_limit_never_prints_as_the_limit() {
+        // 69.6 % printed as "70 %" read as if the 70 % rule had been misapplied.
+        assert_eq!(
+            share_rejection(0.696, 0.7),
+            "69.6 % of contacts on the same part, below 70.0 %"
+        );
+        assert_eq!(
+            depth_rejection(0.00204, 0.002),
+            "penetration 2.04 mm above 2.00 mm"
+        );
+    }
+
+    #[test]
+    fn an_empty_share_prints_as_zero_not_minus_zero() {
+        let empty: f64 = std::iter::empty::<f64>().sum();
+        assert!(share_rejection(empty, 0.7).starts_with("0.0 %"));
+        assert!(share_rejection(-0.0, 0.7).starts_with("0.0 %"));
+    }
 }
