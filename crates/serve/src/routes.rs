@@ -46,6 +46,10 @@ pub fn router(state: Arc<AppState>) -> Router {
         .route("/v1/dataset/{index}", get(dataset_item))
         .fallback(crate::assets::static_or_404)
         .layer(DefaultBodyLimit::max(body_limit))
+        .layer(axum::middleware::from_fn_with_state(
+            body_limit,
+            answer_oversized_after_draining,
+        ))
         .layer(CatchPanicLayer::custom(panic_response))
         .with_state(state)
 }
@@ -85,6 +89,43 @@ async fn openapi() -> Json<serde_json::Value> {
     Json(crate::openapi::document())
 }
 
+const BODY_TOO_LARGE: &str = "the request body is larger than this service's limit (--max-body-bytes); upload a smaller mesh or point cloud";
+
+/// A declared body over the limit is read and discarded (up to 4× the limit) before the 413
+/// goes out: answering first and closing on unread data resets the connection, and the client
+/// then sees a broken pipe instead of the 413 and its reason.
+async fn answer_oversized_after_draining(
+    State(body_limit): State<usize>,
+    request: axum::extract::Request,
+    next: axum::middleware::Next,
+) -> Response {
+    use axum::body::HttpBody;
+    let declared = request
+        .headers()
+        .get(header::CONTENT_LENGTH)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.parse::<usize>().ok());
+    let Some(declared) = declared.filter(|&n| n > body_limit) else {
+        return next.run(request).await;
+    };
+    if declared <= body_limit.saturating_mul(4) {
+        let mut body = request.into_body();
+        let mut read = 0usize;
+        while let Some(frame) =
+            std::future::poll_fn(|cx| std::pin::Pin::new(&mut body).poll_frame(cx)).await
+        {
+            match frame {
+                Ok(frame) => read += frame.data_ref().map_or(0, |d| d.len()),
+                Err(_) => break,
+            }
+            if read > declared {
+                break;
+            }
+        }
+    }
+    ApiError::new(StatusCode::PAYLOAD_TOO_LARGE, BODY_TOO_LARGE, None).into_response()
+}
+
 /// Reads a JSON body, naming the field of a type error (`object.points[3][0]`).
 fn parse_json<T: serde::de::DeserializeOwned>(
     body: Result<Bytes, BytesRejection>,
@@ -92,13 +133,13 @@ fn parse_json<T: serde::de::DeserializeOwned>(
     let bytes = body.map_err(|r| {
         let status = r.status();
         if status == StatusCode::PAYLOAD_TOO_LARGE {
+            ApiError::new(status, BODY_TOO_LARGE, None)
+        } else {
             ApiError::new(
                 status,
-                "the request body is larger than this service's limit (--max-body-bytes); upload a smaller mesh or point cloud",
+                format!("reading the request body: {}", r.body_text()),
                 None,
             )
-        } else {
-            ApiError::new(status, format!("reading the request body: {}", r.body_text()), None)
         }
     })?;
     let mut de = serde_json::Deserializer::from_slice(&bytes);
