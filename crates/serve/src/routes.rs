@@ -109,19 +109,11 @@ async fn answer_oversized_after_draining(
         return next.run(request).await;
     };
     if declared <= body_limit.saturating_mul(4) {
+        // hyper ends the body at its Content-Length, so this reads at most `declared` bytes.
         let mut body = request.into_body();
-        let mut read = 0usize;
-        while let Some(frame) =
+        while let Some(Ok(_)) =
             std::future::poll_fn(|cx| std::pin::Pin::new(&mut body).poll_frame(cx)).await
-        {
-            match frame {
-                Ok(frame) => read += frame.data_ref().map_or(0, |d| d.len()),
-                Err(_) => break,
-            }
-            if read > declared {
-                break;
-            }
-        }
+        {}
     }
     ApiError::new(StatusCode::PAYLOAD_TOO_LARGE, BODY_TOO_LARGE, None).into_response()
 }

@@ -194,8 +194,8 @@ pub fn same_part_share(
     contacts
         .iter()
         .filter(|(l, p, _)| major.get(l.as_str()).is_some_and(|(mp, _)| mp == p))
-        .map(|(_, _, s)| s)
-        .sum()
+        // fold from +0.0: `sum` of no floats is −0.0, which the reports would record.
+        .fold(0.0, |total, (_, _, share)| total + share)
 }
 
 /// Why a transfer is rejected for its depth: in mm to 0.01, so a value just over the limit
