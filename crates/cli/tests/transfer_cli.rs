@@ -159,6 +159,62 @@ fn demos_then_transfer_writes_align_shards_and_resumes() {
             .iter()
             .all(|d| d["provenance"] == "curated-synthetic" && d["object_id"] == "can/005")
     );
+    // A rerun with a second round continues the pair from candidate 8 when it kept none
+    // (the same settings otherwise), and skips it when it kept its one; other settings
+    // are refused, naming the field.
+    let demos_run = |extra: &[&str]| {
+        bin()
+            .args(["transfer", "demos", "--out"])
+            .arg(&demos)
+            .args([
+                "--pairs",
+                "can/small",
+                "--per-pair",
+                "1",
+                "--extra-rounds-when-empty",
+                "0",
+                "--synth-config",
+            ])
+            .arg(&synth_cfg)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let o = demos_run(&["--max-rounds", "2"]);
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let again: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(demos.join("can__small.yield.json")).unwrap(),
+    )
+    .unwrap();
+    if curated.is_empty() {
+        assert!(said.contains("(continued:"), "{said}");
+        assert_eq!(again["candidates"], 16, "{again}");
+        assert_eq!(again["rounds"], 2);
+        assert_eq!(again["runs"], 2);
+        assert_eq!(again["force_closure_values"].as_array().unwrap().len(), 16);
+        let file: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(demos.join("can__small.json")).unwrap())
+                .unwrap();
+        assert_eq!(
+            file["demonstrations"].as_array().unwrap().len() as u64,
+            again["kept"].as_u64().unwrap()
+        );
+    } else {
+        assert!(
+            said.contains("written earlier (1 of 1 in 1 rounds), skipped"),
+            "{said}"
+        );
+        assert_eq!(again, yielded);
+    }
+    let o = demos_run(&["--max-rounds", "3", "--seed", "5"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("can__small.json") && err.contains("seed 5 (earlier 0)"),
+        "{err}"
+    );
+
     // The transfer runs on an imported file: two hand poses placed against can/005
     // (odg-data's fixtures, labelled as such), through the import format.
     lap("transfer demos");

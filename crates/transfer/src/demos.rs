@@ -278,15 +278,121 @@ impl DemoFunnel {
 /// Curated demonstrations of one representative instance and how they were found.
 #[derive(Clone, Debug)]
 pub struct CuratedDemos {
+    /// The demonstrations kept by this call (after `earlier`'s, when it continued a run).
     pub records: Vec<GraspRecord>,
+    /// Candidates over the whole run (`earlier`'s included).
     pub candidates: usize,
     /// Rounds run (more than `max_rounds` when the extra rounds for an empty pair ran).
     pub rounds: usize,
     pub funnel: DemoFunnel,
+    /// E_fc of the candidates whose value is known (`earlier`'s, when recorded, and this
+    /// call's), in candidate order.
+    pub force_closures: Vec<f64>,
     /// Approach sites found on the use part ([`DemoInit::UsePartNormal`]; 0 otherwise).
     pub approach_sites: usize,
     /// Set when no demonstration was kept.
     pub no_demo_reason: Option<String>,
+}
+
+/// Where an earlier run of [`curate_demos`] on the same pair, seed and settings stopped: a
+/// later call with a larger round budget continues from here and ends where one run with
+/// that budget would have (candidates are indexed, rounds restart batches at their bounds).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct DemoProgress {
+    /// Demonstrations kept so far.
+    pub kept: usize,
+    pub rounds: usize,
+    pub funnel: DemoFunnel,
+    /// E_fc of the earlier candidates, when recorded (older yield files lack them; the
+    /// quartiles then cover the candidates whose value is known).
+    pub force_closures: Vec<f64>,
+}
+
+/// A pair's `<pair>.yield.json`: how its candidates fared, the settings, and (with
+/// `force_closure_values`) what a later run with a larger budget continues from.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct DemoYield {
+    pub pair: String,
+    pub representative_id: String,
+    pub kept: usize,
+    pub wanted: usize,
+    pub candidates: usize,
+    pub rounds: usize,
+    pub use_parts: Vec<String>,
+    pub config: DemoConfig,
+    /// odg-synth's resolved settings (kept as JSON: compared, not interpreted, on resume).
+    pub synth_config: serde_json::Value,
+    pub approach_sites: usize,
+    pub funnel: DemoFunnel,
+    pub no_demo_reason: Option<String>,
+    pub seed: u64,
+    /// Wall time over every run of the pair, seconds.
+    pub seconds: f64,
+    /// E_fc of each candidate whose value is known, in candidate order (absent in files
+    /// written before session 6).
+    #[serde(default)]
+    pub force_closure_values: Vec<f64>,
+    /// Runs that wrote this pair (1, plus one per continuation).
+    #[serde(default = "one")]
+    pub runs: usize,
+}
+
+fn one() -> usize {
+    1
+}
+
+impl DemoYield {
+    /// Why a run with `config`, `synth` and `seed` may not continue this pair's earlier run
+    /// (None when it may): everything but the round budget must match.
+    pub fn resume_mismatch(
+        &self,
+        config: &DemoConfig,
+        synth: &serde_json::Value,
+        seed: u64,
+    ) -> Option<String> {
+        if self.seed != seed {
+            return Some(format!("seed {} (earlier {})", seed, self.seed));
+        }
+        if synth != &self.synth_config {
+            return Some(
+                "odg-synth settings (--synth-config) differ from the earlier run's".into(),
+            );
+        }
+        let budgetless = |c: &DemoConfig| DemoConfig {
+            max_rounds: 0,
+            extra_rounds_when_empty: 0,
+            ..*c
+        };
+        if budgetless(config) != budgetless(&self.config) {
+            return Some(format!(
+                "demonstration settings {:?} differ from the earlier run's {:?} (only \
+                 --max-rounds and --extra-rounds-when-empty may change)",
+                config, self.config
+            ));
+        }
+        None
+    }
+
+    /// The earlier run's state, to continue from.
+    pub fn progress(&self) -> DemoProgress {
+        DemoProgress {
+            kept: self.kept,
+            rounds: self.rounds,
+            funnel: self.funnel,
+            force_closures: self.force_closure_values.clone(),
+        }
+    }
+}
+
+/// Whether `config`'s budget allows rounds beyond the `rounds` run so far, for a pair that
+/// has kept `kept` of `config.per_pair`.
+pub fn budget_left(config: &DemoConfig, kept: usize, rounds: usize) -> bool {
+    let limit = if kept == 0 {
+        config.max_rounds + config.extra_rounds_when_empty
+    } else {
+        config.max_rounds
+    };
+    kept < config.per_pair && rounds < limit
 }
 
 /// A use-part surface point and its outward normal, with room for the hand along it.
@@ -402,8 +508,9 @@ pub fn aimed_candidate<K: Kinematics>(
 /// under `max_penetration_depth_m`, `min_use_part_share` of the contacts on the use part, and
 /// success under both MuJoCo protocols. Rounds of `per_pair × max_candidates_per_grasp`
 /// candidates run until `per_pair` are kept, for at most `max_rounds` rounds, plus
-/// `extra_rounds_when_empty` when none was kept. Deterministic in `seed`; the output does not
-/// depend on the thread count.
+/// `extra_rounds_when_empty` when none was kept. With `earlier`, the run continues an earlier
+/// one of the same settings from its end (see [`DemoProgress`]). Deterministic in `seed`; the
+/// output does not depend on the thread count.
 pub fn curate_demos<K: Kinematics>(
     hand: &SynthHand<K>,
     object: &mut PreparedObject,
@@ -411,6 +518,7 @@ pub fn curate_demos<K: Kinematics>(
     config: &DemoConfig,
     synth: &SynthConfig,
     seed: u64,
+    earlier: Option<&DemoProgress>,
 ) -> Result<CuratedDemos, TransferError> {
     let use_points = use_part_points(object, use_parts);
     if use_points.len() >= 8
@@ -431,22 +539,17 @@ pub fn curate_demos<K: Kinematics>(
     let synth_object = object.synth_object(&surface);
     let f = &synth.filters;
     let per_round = config.per_pair * synth.max_candidates_per_grasp.max(1);
-    let mut funnel = DemoFunnel::default();
+    let start = earlier.cloned().unwrap_or_default();
+    let kept_before = start.kept;
+    let mut funnel = start.funnel;
     let mut records: Vec<GraspRecord> = Vec::new();
-    let mut rounds = 0;
-    let mut force_closures = Vec::new();
-    loop {
-        let limit = if records.is_empty() {
-            config.max_rounds + config.extra_rounds_when_empty
-        } else {
-            config.max_rounds
-        };
-        if records.len() >= config.per_pair || rounds >= limit {
-            break;
-        }
+    let mut rounds = start.rounds;
+    let mut force_closures = start.force_closures;
+    let known_before = force_closures.len();
+    while budget_left(config, kept_before + records.len(), rounds) {
         rounds += 1;
         let round_end = rounds * per_round;
-        while records.len() < config.per_pair && funnel.candidates < round_end {
+        while kept_before + records.len() < config.per_pair && funnel.candidates < round_end {
             let first = funnel.candidates;
             let count = synth.batch_size.max(1).min(round_end - first);
             let batch: Vec<Candidate> = if sites.len() >= 8 {
@@ -559,7 +662,7 @@ pub fn curate_demos<K: Kinematics>(
                     continue;
                 }
                 funnel.passed_all += 1;
-                if records.len() >= config.per_pair {
+                if kept_before + records.len() >= config.per_pair {
                     continue;
                 }
                 records.push(grasp_record(
@@ -568,12 +671,18 @@ pub fn curate_demos<K: Kinematics>(
             }
         }
     }
-    force_closures.sort_by(f64::total_cmp);
-    if !force_closures.is_empty() {
-        let at = |q: f64| force_closures[((force_closures.len() - 1) as f64 * q).round() as usize];
-        funnel.force_closure_quartiles = [at(0.25), at(0.5), at(0.75)];
+    // Quartiles over every known value; an earlier run without recorded values keeps its
+    // quartiles when nothing new was added.
+    if force_closures.len() > known_before || earlier.is_none() {
+        let mut sorted = force_closures.clone();
+        sorted.sort_by(f64::total_cmp);
+        if !sorted.is_empty() {
+            let at = |q: f64| sorted[((sorted.len() - 1) as f64 * q).round() as usize];
+            funnel.force_closure_quartiles = [at(0.25), at(0.5), at(0.75)];
+        }
     }
     Ok(CuratedDemos {
+        force_closures,
         candidates: funnel.candidates,
         rounds,
         approach_sites: sites.len(),

@@ -1,7 +1,7 @@
 //! End-to-end tests on the built-in pool (Shadow Hand, MuJoCo, real meshes).
 
 use crate::deepsdf::chamfer_distance_m;
-use crate::demos::{DemoConfig, DemoInit, curate_demos, share_on};
+use crate::demos::{DemoConfig, DemoInit, DemoProgress, curate_demos, share_on};
 use crate::pipeline::{TransferConfig, fit_pair, prepare, transfer_one};
 use crate::track::project_to_surface;
 use odg_objects::{ObjectPool, Split};
@@ -117,6 +117,7 @@ fn a_curated_demo_transfers_to_another_instance_of_its_pair() {
         },
         &SynthConfig::default(),
         0,
+        None,
     )
     .unwrap();
     println!(
@@ -303,4 +304,70 @@ fn aimed_initial_poses_face_the_use_part() {
     )
     .unwrap();
     assert_eq!(c.initial, predicted);
+}
+
+#[test]
+fn a_continued_demo_run_ends_where_one_run_with_the_larger_budget_ends() {
+    let pool = ObjectPool::builtin();
+    let p = pair(&pool, "lemon");
+    let hand = odg_synth::adapters::hand::synth_hand(
+        odg_hand::HandModel::try_shadow_default().expect("run bash scripts/setup"),
+    )
+    .unwrap();
+    let mut source = prepare(&pool, &p.representative_id, 0).unwrap();
+    let parts = crate::demos::demo_target_parts(pool.category("lemon").unwrap());
+    // Rounds of 6 candidates in batches of 4 (a round's last batch is short), few iterations:
+    // what is compared is the bookkeeping, not the grasps' quality.
+    let mut synth = SynthConfig::default();
+    synth.optimizer.iterations = 120;
+    synth.batch_size = 4;
+    synth.max_candidates_per_grasp = 2;
+    let config = |rounds| DemoConfig {
+        per_pair: 3,
+        max_rounds: rounds,
+        extra_rounds_when_empty: 0,
+        ..Default::default()
+    };
+    let straight = curate_demos(&hand, &mut source, &parts, &config(2), &synth, 7, None).unwrap();
+    let first = curate_demos(&hand, &mut source, &parts, &config(1), &synth, 7, None).unwrap();
+    let progress = DemoProgress {
+        kept: first.records.len(),
+        rounds: first.rounds,
+        funnel: first.funnel,
+        force_closures: first.force_closures.clone(),
+    };
+    let rest = curate_demos(
+        &hand,
+        &mut source,
+        &parts,
+        &config(2),
+        &synth,
+        7,
+        Some(&progress),
+    )
+    .unwrap();
+    assert_eq!(first.candidates, 6.min(straight.candidates));
+    assert_eq!(rest.candidates, straight.candidates);
+    assert_eq!(rest.rounds, straight.rounds);
+    assert_eq!(rest.funnel, straight.funnel);
+    assert_eq!(rest.force_closures, straight.force_closures);
+    assert_eq!(rest.force_closures.len(), straight.candidates);
+    let grasps =
+        |r: &[odg_synth::shard::GraspRecord]| r.iter().map(|g| g.grasp).collect::<Vec<_>>();
+    let mut joined = grasps(&first.records);
+    joined.extend(grasps(&rest.records));
+    assert_eq!(joined, grasps(&straight.records));
+    // A budget already spent adds nothing.
+    let again = curate_demos(
+        &hand,
+        &mut source,
+        &parts,
+        &config(1),
+        &synth,
+        7,
+        Some(&progress),
+    )
+    .unwrap();
+    assert_eq!(again.candidates, first.candidates);
+    assert!(again.records.is_empty());
 }

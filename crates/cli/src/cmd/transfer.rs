@@ -7,8 +7,8 @@ use clap::Subcommand;
 use odg_objects::{CategorySizePair, ObjectPool};
 use odg_transfer::align::{pair_finished, pair_stem, run_pair, write_manifest};
 use odg_transfer::demos::{
-    DEMO_FORMAT, DemoConfig, DemoFile, DemoInit, DemoPose, Demonstration, curate_demos,
-    demo_target_parts, read_demo_file,
+    DEMO_FORMAT, DemoConfig, DemoFile, DemoInit, DemoPose, DemoYield, Demonstration, budget_left,
+    curate_demos, demo_target_parts, read_demo_file,
 };
 use odg_transfer::{TransferConfig, prepare};
 use std::collections::BTreeMap;
@@ -61,6 +61,11 @@ pub struct Args {
 #[derive(Subcommand, Debug)]
 enum TransferCommand {
     /// Write the built-in curated synthetic demonstrations (one file per pair, resumable).
+    ///
+    /// A rerun into the same folder skips finished pairs; a pair that kept fewer than
+    /// --per-pair is continued when --max-rounds (or --extra-rounds-when-empty) is larger than
+    /// its earlier run's, from the candidate where that run stopped: the result is the one a
+    /// single run with the larger budget gives. Every other setting must match.
     Demos(DemosArgs),
 }
 
@@ -272,13 +277,57 @@ fn run_demos(args: DemosArgs) -> Result<()> {
         init,
         ..DemoConfig::default()
     };
+    let synth_json = serde_json::to_value(&synth).context("recording the odg-synth settings")?;
     for pair in select_pairs(&pool, &args.pairs)? {
         let stem = pair_stem(&pair);
         let path = args.out.join(format!("{stem}.json"));
-        if path.exists() {
-            println!("{stem}: written earlier, skipped");
-            continue;
-        }
+        let yield_path = args.out.join(format!("{stem}.yield.json"));
+        // A pair written earlier is skipped, or continued when this run's round budget is
+        // larger and it kept fewer than wanted (the same settings otherwise).
+        let earlier = if path.exists() {
+            let text = std::fs::read_to_string(&yield_path).with_context(|| {
+                format!(
+                    "reading {} (written with {}; remove both to redo the pair)",
+                    yield_path.display(),
+                    path.display()
+                )
+            })?;
+            let earlier: DemoYield = serde_json::from_str(&text).with_context(|| {
+                format!(
+                    "{}: not a demonstration yield file (remove it and {} to redo the pair)",
+                    yield_path.display(),
+                    path.display()
+                )
+            })?;
+            if let Some(why) = earlier.resume_mismatch(&config, &synth_json, args.seed) {
+                bail!(
+                    "{}: written earlier with other settings: {why}; rerun with the earlier \
+                     settings or choose another --out",
+                    path.display()
+                );
+            }
+            if !budget_left(&config, earlier.kept, earlier.rounds) {
+                println!(
+                    "{stem}: written earlier ({} of {} in {} rounds), skipped",
+                    earlier.kept, earlier.wanted, earlier.rounds
+                );
+                continue;
+            }
+            let file = read_demo_file(&path, &hand.kinematics)?;
+            if file.demonstrations.len() != earlier.kept {
+                bail!(
+                    "{} holds {} demonstrations, its yield file {} says {}: the earlier run \
+                     was interrupted while writing them; remove both to redo the pair",
+                    path.display(),
+                    file.demonstrations.len(),
+                    yield_path.display(),
+                    earlier.kept
+                );
+            }
+            Some((earlier, file))
+        } else {
+            None
+        };
         // The use-role parts, or the whole object for a category without one.
         let use_parts = demo_target_parts(pool.category(&pair.category)?);
         let started = std::time::Instant::now();
@@ -289,45 +338,74 @@ fn run_demos(args: DemosArgs) -> Result<()> {
                 continue;
             }
         };
-        let c = curate_demos(&hand, &mut object, &use_parts, &config, &synth, args.seed)?;
+        let progress = earlier.as_ref().map(|(y, _)| y.progress());
+        let c = curate_demos(
+            &hand,
+            &mut object,
+            &use_parts,
+            &config,
+            &synth,
+            args.seed,
+            progress.as_ref(),
+        )?;
+        let mut demonstrations = earlier
+            .as_ref()
+            .map(|(_, f)| f.demonstrations.clone())
+            .unwrap_or_default();
+        demonstrations.extend(c.records.iter().map(|r| Demonstration {
+            object_id: r.object_id.clone(),
+            pose: DemoPose::Action(r.grasp.to_vec()),
+            instructions: vec![],
+            provenance: "curated-synthetic".into(),
+        }));
         let file = DemoFile {
             format: DEMO_FORMAT.into(),
-            demonstrations: c
-                .records
-                .iter()
-                .map(|r| Demonstration {
-                    object_id: r.object_id.clone(),
-                    pose: DemoPose::Action(r.grasp.to_vec()),
-                    instructions: vec![],
-                    provenance: "curated-synthetic".into(),
-                })
-                .collect(),
+            demonstrations,
         };
-        let yield_path = args.out.join(format!("{stem}.yield.json"));
-        // How the pair's candidates fared at each filter, and why none was kept if so.
         let seconds = started.elapsed().as_secs_f64();
-        std::fs::write(
-            &yield_path,
-            serde_json::to_string_pretty(&serde_json::json!({
-                "pair": stem, "representative_id": pair.representative_id, "kept": c.records.len(),
-                "wanted": args.per_pair, "candidates": c.candidates, "rounds": c.rounds,
-                "use_parts": use_parts, "config": config, "synth_config": synth, "approach_sites": c.approach_sites,
-                "funnel": c.funnel, "no_demo_reason": c.no_demo_reason, "seed": args.seed,
-                "seconds": seconds,
-            }))?,
-        )
-        .with_context(|| format!("writing {}", yield_path.display()))?;
-        let tmp = args.out.join(format!("{stem}.json.part"));
-        std::fs::write(&tmp, serde_json::to_string_pretty(&file)?)
-            .with_context(|| format!("writing {}", tmp.display()))?;
-        std::fs::rename(&tmp, &path).with_context(|| format!("writing {}", path.display()))?;
+        // How the pair's candidates fared at each filter, and why none was kept if so.
+        let yielded = DemoYield {
+            pair: stem.clone(),
+            representative_id: pair.representative_id.clone(),
+            kept: file.demonstrations.len(),
+            wanted: args.per_pair,
+            candidates: c.candidates,
+            rounds: c.rounds,
+            use_parts,
+            config,
+            synth_config: synth_json.clone(),
+            approach_sites: c.approach_sites,
+            funnel: c.funnel,
+            no_demo_reason: c.no_demo_reason.clone(),
+            seed: args.seed,
+            seconds: seconds + earlier.as_ref().map_or(0.0, |(y, _)| y.seconds),
+            force_closure_values: c.force_closures.clone(),
+            runs: 1 + earlier.as_ref().map_or(0, |(y, _)| y.runs),
+        };
+        // Both files are written in full first, then renamed (yield first): a kill between
+        // the renames is detected by the count check above.
+        let write_part = |target: &std::path::Path, text: String| -> Result<PathBuf> {
+            let tmp = PathBuf::from(format!("{}.part", target.display()));
+            std::fs::write(&tmp, text).with_context(|| format!("writing {}", tmp.display()))?;
+            Ok(tmp)
+        };
+        let yield_tmp = write_part(&yield_path, serde_json::to_string_pretty(&yielded)?)?;
+        let file_tmp = write_part(&path, serde_json::to_string_pretty(&file)?)?;
+        std::fs::rename(&yield_tmp, &yield_path)
+            .with_context(|| format!("writing {}", yield_path.display()))?;
+        std::fs::rename(&file_tmp, &path).with_context(|| format!("writing {}", path.display()))?;
         println!(
-            "{stem}: {} of {} curated demonstrations on {} from {} candidates in {} rounds, {seconds:.0} s{}",
-            c.records.len(),
+            "{stem}: {} of {} curated demonstrations on {} from {} candidates in {} rounds, {seconds:.0} s{}{}",
+            yielded.kept,
             args.per_pair,
             pair.representative_id,
             c.candidates,
             c.rounds,
+            if earlier.is_some() {
+                format!(" (continued: {} new)", c.records.len())
+            } else {
+                String::new()
+            },
             c.no_demo_reason
                 .as_ref()
                 .map(|r| format!(" (none kept: {r})"))
