@@ -84,27 +84,176 @@ pub fn force_closure_energy(points: &[Point3], normals: &[Vec3], w_min: f64) -> 
     (best.0.max(0.0), best.1)
 }
 
+/// Edges of the linearised friction pyramid per contact.
+pub const FRICTION_PYRAMID_EDGES: usize = 4;
+
+/// Tikhonov term of the friction-cone QP: more edges than wrench dimensions leave the
+/// minimising edge weights non-unique (and E_fc not differentiable in the contact points);
+/// `ε‖λ‖²` makes the minimiser unique at a negligible bias (≤ 2.5e-5 for five contacts).
+const FRICTION_QP_REGULARISATION: f64 = 1e-6;
+
+/// E_fc with Coulomb friction, in the manner of BODex's friction-cone wrench energy: the
+/// force at contact `i` may lean off its normal inside the pyramid `n_i + μ(±u_i, ±v_i)`
+/// (`u_i`, `v_i` tangent), with normal magnitudes as in [`force_closure_energy`]
+/// (`Σ a_i = n`, each edge at least `w_min / 4`, so each `a_i ≥ w_min`). Returns
+/// `min ‖Σ_i (f_i, x_i × f_i)‖² + ε‖λ‖²` over the edge weights `λ` and the minimising force
+/// `f_i` per contact.
+///
+/// Solved exactly by a primal active-set method (the QP has at most 24 variables); for
+/// `μ = 0` its minimum is the frictionless one (tested). On a sphere, contacts inside a cap
+/// of angular radius α balance when α + atan μ ≥ 90°, instead of needing opposite normals:
+/// the hand no longer has to span the object's diameter.
+pub fn friction_force_closure_energy(
+    points: &[Point3],
+    normals: &[Vec3],
+    w_min: f64,
+    mu: f64,
+) -> (f64, Vec<Vec3>) {
+    let n = points.len();
+    if n == 0 {
+        return (0.0, Vec::new());
+    }
+    let k = FRICTION_PYRAMID_EDGES;
+    let m = n * k;
+    let mut dirs = Vec::with_capacity(m);
+    for nn in normals {
+        let a = if nn.x.abs() < 0.9 {
+            Vec3::x()
+        } else {
+            Vec3::y()
+        };
+        let u = nn.cross(&a).normalize();
+        let v = nn.cross(&u);
+        for t in [u, -u, v, -v] {
+            dirs.push(nn + t * mu);
+        }
+    }
+    let g: Vec<[f64; 6]> = dirs
+        .iter()
+        .enumerate()
+        .map(|(e, d)| {
+            let t = points[e / k].coords.cross(d);
+            [d.x, d.y, d.z, t.x, t.y, t.z]
+        })
+        .collect();
+    let hessian = DMatrix::from_fn(m, m, |i, j| {
+        (0..6).map(|c| g[i][c] * g[j][c]).sum::<f64>()
+            + if i == j {
+                FRICTION_QP_REGULARISATION
+            } else {
+                0.0
+            }
+    });
+    let w_min = w_min.clamp(0.0, 1.0);
+    let base = w_min / k as f64;
+    let budget = n as f64 * (1.0 - w_min);
+    let nu = simplex_qp(&hessian, base, budget);
+    let lam = nu.add_scalar(base);
+    let energy = lam.dot(&(&hessian * &lam));
+    let forces = (0..n)
+        .map(|i| (0..k).map(|j| dirs[i * k + j] * lam[i * k + j]).sum())
+        .collect();
+    (energy.max(0.0), forces)
+}
+
+/// `argmin (ν + b)ᵀ H (ν + b)` over `{ν ≥ 0, Σ ν = total}` (`H` positive definite), by a
+/// primal active-set method from the uniform point.
+fn simplex_qp(h: &DMatrix<f64>, b: f64, total: f64) -> DVector<f64> {
+    let m = h.nrows();
+    if total <= 0.0 {
+        return DVector::zeros(m);
+    }
+    let hb = h * DVector::from_element(m, b);
+    let mut nu = DVector::from_element(m, total / m as f64);
+    let mut free = vec![true; m];
+    for _ in 0..(8 * m) {
+        let idx: Vec<usize> = (0..m).filter(|&i| free[i]).collect();
+        let f = idx.len();
+        // KKT of the equality-constrained problem on the free set:
+        // 2 H_FF ν_F + 2 (H b)_F + η 1 = 0, 1ᵀ ν_F = total.
+        let mut kkt = DMatrix::zeros(f + 1, f + 1);
+        let mut rhs = DVector::zeros(f + 1);
+        for (a, &i) in idx.iter().enumerate() {
+            for (c, &j) in idx.iter().enumerate() {
+                kkt[(a, c)] = 2.0 * h[(i, j)];
+            }
+            kkt[(a, f)] = 1.0;
+            kkt[(f, a)] = 1.0;
+            rhs[a] = -2.0 * hb[i];
+        }
+        rhs[f] = total;
+        let Some(sol) = kkt.lu().solve(&rhs) else {
+            break;
+        };
+        let blocked = idx.iter().enumerate().any(|(a, _)| sol[a] < 0.0);
+        if !blocked {
+            for (a, &i) in idx.iter().enumerate() {
+                nu[i] = sol[a];
+            }
+            // Optimal when no variable at its bound would lower the Lagrangian.
+            let eta = sol[f];
+            let grad = 2.0 * (h * &nu + &hb);
+            let worst = (0..m)
+                .filter(|&i| !free[i])
+                .map(|i| (i, grad[i] + eta))
+                .min_by(|a, b| a.1.total_cmp(&b.1));
+            match worst {
+                Some((i, r)) if r < -1e-14 => free[i] = true,
+                _ => break,
+            }
+        } else {
+            // Step towards the solution until the first free variable reaches 0.
+            let mut alpha = 1.0f64;
+            let mut hit = None;
+            for (a, &i) in idx.iter().enumerate() {
+                if sol[a] < nu[i] {
+                    let s = nu[i] / (nu[i] - sol[a]);
+                    if s < alpha {
+                        alpha = s;
+                        hit = Some(i);
+                    }
+                }
+            }
+            for (a, &i) in idx.iter().enumerate() {
+                nu[i] += alpha * (sol[a] - nu[i]);
+            }
+            if let Some(i) = hit {
+                nu[i] = 0.0;
+                free[i] = false;
+            }
+            for &i in &idx {
+                if nu[i] <= 1e-15 * total {
+                    nu[i] = 0.0;
+                    free[i] = false;
+                }
+            }
+        }
+    }
+    nu
+}
+
 pub(crate) fn add(
     contacts: &[EvaluatedContact],
     w_min: f64,
+    friction: f64,
     weight: f64,
     lg: &mut LinkGradient,
 ) -> f64 {
     let points: Vec<Point3> = contacts.iter().map(|c| c.point_in_object).collect();
     let normals: Vec<Vec3> = contacts.iter().map(|c| c.sample.normal).collect();
-    let (e, w) = force_closure_energy(&points, &normals, w_min);
+    let (e, forces) = if friction > 0.0 {
+        friction_force_closure_energy(&points, &normals, w_min, friction)
+    } else {
+        let (e, w) = force_closure_energy(&points, &normals, w_min);
+        (e, normals.iter().zip(&w).map(|(n, wi)| n * *wi).collect())
+    };
+    // ∂E/∂x_i = 2 f_i × τ with τ = Σ x_j × f_j (forces held at their minimiser).
     let mut torque = Vec3::zeros();
-    for ((x, n), wi) in points.iter().zip(&normals).zip(&w) {
-        torque += x.coords.cross(n) * *wi;
+    for (x, f) in points.iter().zip(&forces) {
+        torque += x.coords.cross(f);
     }
-    for (c, wi) in contacts.iter().zip(&w) {
-        push(
-            lg,
-            c.link,
-            &c.point_in_link,
-            weight,
-            2.0 * wi * c.sample.normal.cross(&torque),
-        );
+    for (c, f) in contacts.iter().zip(&forces) {
+        push(lg, c.link, &c.point_in_link, weight, 2.0 * f.cross(&torque));
     }
     e
 }

@@ -11,7 +11,7 @@ pub mod joint_limits;
 mod penetration;
 pub mod self_penetration;
 
-pub use force_closure::force_closure_energy;
+pub use force_closure::{force_closure_energy, friction_force_closure_energy};
 
 use crate::error::SynthError;
 use crate::kinematics::{HandGeometry, Kinematics, LinkGradient};
@@ -40,6 +40,16 @@ pub struct EnergyWeights {
     /// Smallest contact force magnitude in E_fc, relative to the mean of 1 (default 0.2,
     /// BODex's floor; 1 gives DexGraspNet's unit forces).
     pub force_floor: f64,
+    /// Friction coefficient of E_fc's contact forces (default 0: forces along the normals,
+    /// DexGraspNet's; > 0: friction pyramids, BODex's manner, see
+    /// [`force_closure::friction_force_closure_energy`]). Not written when 0, so settings
+    /// files from before it read and compare unchanged.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub force_closure_friction: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 impl Default for EnergyWeights {
@@ -52,6 +62,7 @@ impl Default for EnergyWeights {
             self_penetration: 10.0,
             joint_limits: 1.0,
             force_floor: 0.2,
+            force_closure_friction: 0.0,
         }
     }
 }
@@ -167,6 +178,7 @@ pub fn evaluate<K: Kinematics>(
     terms.force_closure = force_closure::add(
         &evaluated,
         weights.force_floor,
+        weights.force_closure_friction,
         weights.force_closure,
         &mut lg,
     );

@@ -71,9 +71,14 @@ fn only(term: &str) -> EnergyWeights {
         self_penetration: 0.0,
         joint_limits: 0.0,
         force_floor: 0.2,
+        force_closure_friction: 0.0,
     };
     match term {
         "fc" => w.force_closure = 1.0,
+        "fc_friction" => {
+            w.force_closure = 1.0;
+            w.force_closure_friction = 0.5;
+        }
         "dis" => w.distance = 1.0,
         "pen_obj" => w.penetration_object = 1.0,
         "pen_hand" => w.penetration_hand = 1.0,
@@ -107,9 +112,10 @@ fn check_term(term: &str, action: &GraspAction, contacts: &[usize], target: f64)
         action,
     );
     let scale = fd.iter().fold(1e-3_f64, |m, v| m.max(v.abs()));
+    let tolerance = 1e-5;
     for k in 0..31 {
         assert!(
-            (ev.gradient[k] - fd[k]).abs() <= 1e-5 * scale + 1e-7,
+            (ev.gradient[k] - fd[k]).abs() <= tolerance * scale + 1e-7,
             "{term}: ∂E/∂a[{k}] analytic {} vs finite difference {}",
             ev.gradient[k],
             fd[k]
@@ -132,6 +138,101 @@ fn force_closure_gradient_matches_finite_differences() {
     assert!(e > 0.1, "E_fc = {e}");
     let e = check_term("fc", &action_over_box(0.05, 0.6), &[1, 6, 12, 15, 18], 0.0);
     assert!(e > 0.01, "E_fc = {e}");
+}
+
+#[test]
+fn friction_force_closure_gradient_matches_finite_differences() {
+    let e = check_term(
+        "fc_friction",
+        &action_over_box(0.07, 0.3),
+        &[0, 3, 9, 15],
+        0.0,
+    );
+    assert!(e > 0.01, "E_fc = {e}");
+    // Five contacts that friction balances: the check is at a minimum (E ≈ 0, gradient ≈ 0).
+    let e = check_term(
+        "fc_friction",
+        &action_over_box(0.05, 0.6),
+        &[1, 6, 12, 15, 18],
+        0.0,
+    );
+    assert!(e < 1e-4, "E_fc = {e}");
+    let e = check_term(
+        "fc_friction",
+        &action_over_box(0.06, 0.45),
+        &[1, 4, 12],
+        0.0,
+    );
+    assert!(e > 0.01, "E_fc = {e}");
+}
+
+#[test]
+fn frictionless_limit_of_the_friction_energy_is_the_normal_force_energy() {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+    for _ in 0..50 {
+        let n = rng.random_range(2..=5);
+        let p: Vec<Point3> = (0..n)
+            .map(|_| {
+                Point3::new(
+                    rng.random_range(-0.05..0.05),
+                    rng.random_range(-0.05..0.05),
+                    rng.random_range(-0.05..0.05),
+                )
+            })
+            .collect();
+        let normals: Vec<Vec3> = (0..n)
+            .map(|_| {
+                Vec3::new(
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                )
+                .normalize()
+            })
+            .collect();
+        let exact = force_closure_energy(&p, &normals, 0.2).0;
+        let (with_edges, forces) = friction_force_closure_energy(&p, &normals, 0.2, 0.0);
+        // Equal up to the regulariser (ε‖λ‖² ≤ 1e-6 · n²).
+        assert!(
+            (with_edges - exact).abs() <= 1e-6 * (n * n) as f64 + 1e-9,
+            "{n} contacts: pyramid edges {with_edges} vs exact {exact}"
+        );
+        // Forces along the normals, each at least the floor, summing to n.
+        let total: f64 = forces.iter().zip(&normals).map(|(f, nn)| f.dot(nn)).sum();
+        assert!((total - n as f64).abs() < 1e-9, "Σ a_i = {total}");
+        for (f, nn) in forces.iter().zip(&normals) {
+            assert!(f.dot(nn) >= 0.2 - 1e-9 && (f - nn * f.dot(nn)).norm() < 1e-9);
+        }
+    }
+}
+
+#[test]
+fn friction_balances_a_cap_grasp_on_a_sphere_that_normal_forces_cannot() {
+    // Five contacts on a 6.7 cm sphere, 65° from the pole facing the palm: the normals all
+    // lean towards the palm, so normal forces leave a net push (5 cos 65° along the pole).
+    // A force inside the pyramid of μ = 0.3 still leans towards the palm (65° + atan 0.3 <
+    // 90°); the pyramid of μ = 1 reaches past the equator in every orientation (its faces
+    // at least atan(1/√2) = 35° off the normal), so the five balance.
+    let r = 0.067;
+    let polar = 65f64.to_radians();
+    let (p, n): (Vec<Point3>, Vec<Vec3>) = (0..5)
+        .map(|i| {
+            let az = i as f64 * std::f64::consts::TAU / 5.0;
+            let d = Vec3::new(polar.sin() * az.cos(), polar.sin() * az.sin(), polar.cos());
+            (Point3::from(d * r), d)
+        })
+        .unzip();
+    let normal_only = force_closure_energy(&p, &n, 0.2).0;
+    // Σ f_z ≥ Σ a_i (cos 65° − μ sin 65°) = 0.755 for μ = 0.3, so E ≥ 0.57.
+    let mu_low = friction_force_closure_energy(&p, &n, 0.2, 0.3).0;
+    let mu_high = friction_force_closure_energy(&p, &n, 0.2, 1.0).0;
+    assert!(
+        (normal_only - (5.0 * polar.cos()).powi(2)).abs() < 1e-9,
+        "normal forces: {normal_only}"
+    );
+    assert!(mu_low > 0.57 && mu_low < normal_only, "μ = 0.3: {mu_low}");
+    assert!(mu_high < 1e-4, "μ = 1: {mu_high}");
 }
 
 #[test]
