@@ -98,23 +98,25 @@ fn demos_then_transfer_writes_align_shards_and_resumes() {
         r#"{"max_candidates_per_grasp": 8, "batch_size": 8}"#,
     )
     .unwrap();
-    let o = bin()
-        .args(["transfer", "demos", "--out"])
-        .arg(&demos)
-        .args([
-            "--pairs",
-            "can/small",
-            "--per-pair",
-            "1",
-            "--max-rounds",
-            "1",
-            "--extra-rounds-when-empty",
-            "0",
-            "--synth-config",
-        ])
-        .arg(&synth_cfg)
-        .output()
-        .unwrap();
+    let demos_run = |extra: &[&str]| {
+        bin()
+            .args(["transfer", "demos", "--out"])
+            .arg(&demos)
+            .args([
+                "--pairs",
+                "can/small",
+                "--per-pair",
+                "1",
+                "--extra-rounds-when-empty",
+                "0",
+                "--synth-config",
+            ])
+            .arg(&synth_cfg)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let o = demos_run(&["--max-rounds", "1"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     // `transfer demos` writes the pair's file and its yield; whether this small run (8
     // candidates) keeps any depends on the synthesis, so the transfer below does not rely on it.
@@ -162,24 +164,6 @@ fn demos_then_transfer_writes_align_shards_and_resumes() {
     // A rerun with a second round continues the pair from candidate 8 when it kept none
     // (the same settings otherwise), and skips it when it kept its one; other settings
     // are refused, naming the field.
-    let demos_run = |extra: &[&str]| {
-        bin()
-            .args(["transfer", "demos", "--out"])
-            .arg(&demos)
-            .args([
-                "--pairs",
-                "can/small",
-                "--per-pair",
-                "1",
-                "--extra-rounds-when-empty",
-                "0",
-                "--synth-config",
-            ])
-            .arg(&synth_cfg)
-            .args(extra)
-            .output()
-            .unwrap()
-    };
     let o = demos_run(&["--max-rounds", "2"]);
     let said = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
