@@ -340,4 +340,26 @@ fn demos_then_transfer_writes_align_shards_and_resumes() {
     assert_eq!(again["deepsdf_reused"], true);
     assert_eq!(again["transfer_successes"], first["transfer_successes"]);
     assert_eq!(again["chamfer_m"], first["chamfer_m"]);
+    assert!(again["demo_digest"].is_string(), "{again}");
+
+    // Other demonstrations for a finished pair (here: the first pose only) are transferred
+    // again, not skipped, and its finished target is redone.
+    std::fs::write(
+        demos.join("can__small.json"),
+        serde_json::json!({"format": "opendexgrasp-demos/1", "demonstrations": [poses[0]]})
+            .to_string(),
+    )
+    .unwrap();
+    let o = run();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        stdout
+            .contains("can__small: finished earlier with other demonstrations; transferring again"),
+        "{stdout}"
+    );
+    let changed = report(&out);
+    assert_eq!(changed["demonstrations"], 1);
+    assert_eq!(changed["transfer_attempts"], 1);
+    assert_ne!(changed["demo_digest"], again["demo_digest"]);
 }

@@ -54,6 +54,9 @@ pub struct PairReport {
     /// earlier, killed run).
     #[serde(default)]
     pub target_seconds: BTreeMap<String, f64>,
+    /// [`demo_digest`] of the transferred demonstrations (absent before session 6).
+    #[serde(default)]
+    pub demo_digest: Option<String>,
 }
 
 /// One target's finished attempts (`pairs/<category>__<size>.targets/<id>.json`), written
@@ -64,6 +67,10 @@ pub struct TargetDone {
     pub target_id: String,
     pub seed: u64,
     pub demonstrations: usize,
+    /// [`demo_digest`] of the demonstrations (absent in files from before session 6, which
+    /// are then matched by count only).
+    #[serde(default)]
+    pub demo_digest: Option<String>,
     pub attempts: Vec<AttemptReport>,
     pub seconds: f64,
 }
@@ -101,11 +108,49 @@ fn write_atomic(path: &Path, text: &str) -> Result<(), TransferError> {
     std::fs::rename(&tmp, path).map_err(|e| io_err(path, e))
 }
 
-/// Whether `pair` is finished in `out`.
-pub fn pair_finished(out: &Path, pair: &CategorySizePair) -> bool {
-    out.join("pairs")
-        .join(format!("{}.json", pair_stem(pair)))
-        .exists()
+/// A fingerprint of demonstrations (FNV-1a over the bits of their actions): a rerun whose
+/// demonstrations differ from a finished pair's, even in number only, transfers again.
+pub fn demo_digest(demos: &[GraspAction]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for a in demos {
+        for v in a.to_vec() {
+            for b in v.to_bits().to_le_bytes() {
+                h ^= u64::from(b);
+                h = h.wrapping_mul(0x0000_0100_0000_01b3);
+            }
+        }
+    }
+    format!("{h:016x}/{}", demos.len())
+}
+
+/// What `out` holds of `pair`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum PairStatus {
+    /// Not finished (or never started).
+    Open,
+    /// Finished with these demonstrations (or, for a report from before session 6 without a
+    /// digest, with some demonstrations: such a report is trusted).
+    Finished,
+    /// Finished with other demonstrations: the pair is transferred again.
+    Stale,
+}
+
+/// Whether `pair` is finished in `out` with `demos`.
+pub fn pair_status(
+    out: &Path,
+    pair: &CategorySizePair,
+    demos: &[GraspAction],
+) -> Result<PairStatus, TransferError> {
+    let path = out.join("pairs").join(format!("{}.json", pair_stem(pair)));
+    if !path.exists() {
+        return Ok(PairStatus::Open);
+    }
+    let text = std::fs::read_to_string(&path).map_err(|e| io_err(&path, e))?;
+    let report: PairReport = serde_json::from_str(&text).map_err(|e| io_err(&path, e))?;
+    Ok(match report.demo_digest {
+        Some(d) if d != demo_digest(demos) => PairStatus::Stale,
+        _ => PairStatus::Finished,
+    })
 }
 
 /// Record of a demonstration on its own object (measured: contacts, depth, simulation).
@@ -272,13 +317,14 @@ pub fn run_pair<K: Kinematics>(
         || {},
     )
     .map_err(|e| io_err(&demo_dir, e))?;
+    let digest = demo_digest(demos);
     let mut attempts = Vec::new();
     let mut target_seconds = BTreeMap::new();
     let targets_dir = out.join("pairs").join(format!("{stem}.targets"));
     std::fs::create_dir_all(&targets_dir).map_err(|e| io_err(&targets_dir, e))?;
     for t in &targets {
         let done_path = targets_dir.join(format!("{}.json", t.replace('/', "__")));
-        if let Some(done) = read_target_done(&done_path, t, seed, demos.len())? {
+        if let Some(done) = read_target_done(&done_path, t, seed, &digest)? {
             target_seconds.insert(t.clone(), done.seconds);
             attempts.extend(done.attempts);
             continue;
@@ -311,6 +357,7 @@ pub fn run_pair<K: Kinematics>(
             target_id: t.clone(),
             seed,
             demonstrations: demos.len(),
+            demo_digest: Some(digest.clone()),
             attempts: target_attempts,
             seconds,
         };
@@ -336,6 +383,7 @@ pub fn run_pair<K: Kinematics>(
         deepsdf_reused,
         deepsdf_seconds,
         target_seconds,
+        demo_digest: Some(digest),
     };
     let path = out.join("pairs").join(format!("{stem}.json"));
     write_atomic(
@@ -346,22 +394,24 @@ pub fn run_pair<K: Kinematics>(
 }
 
 /// A target finished by an earlier run of the same pair, seed and demonstrations (None if
-/// absent or from another run, which is then redone).
+/// absent or from another run, which is then redone). `digest` is [`demo_digest`]'s; a file
+/// without one (before session 6) is matched by the number of demonstrations.
 fn read_target_done(
     path: &Path,
     target: &str,
     seed: u64,
-    demonstrations: usize,
+    digest: &str,
 ) -> Result<Option<TargetDone>, TransferError> {
     if !path.exists() {
         return Ok(None);
     }
     let text = std::fs::read_to_string(path).map_err(|e| io_err(path, e))?;
     let done: TargetDone = serde_json::from_str(&text).map_err(|e| io_err(path, e))?;
-    Ok(
-        (done.target_id == target && done.seed == seed && done.demonstrations == demonstrations)
-            .then_some(done),
-    )
+    let same_demos = match &done.demo_digest {
+        Some(d) => d == digest,
+        None => digest.ends_with(&format!("/{}", done.demonstrations)),
+    };
+    Ok((done.target_id == target && done.seed == seed && same_demos).then_some(done))
 }
 
 /// Recomputes `align_manifest.json` from the finished pair reports in `out`.

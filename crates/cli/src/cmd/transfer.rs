@@ -5,7 +5,7 @@
 use anyhow::{Context, Result, bail};
 use clap::Subcommand;
 use odg_objects::{CategorySizePair, ObjectPool};
-use odg_transfer::align::{pair_finished, pair_stem, run_pair, write_manifest};
+use odg_transfer::align::{PairStatus, pair_status, pair_stem, run_pair, write_manifest};
 use odg_transfer::demos::{
     DEMO_FORMAT, DemoConfig, DemoFile, DemoInit, DemoPose, DemoYield, Demonstration, budget_left,
     curate_demos, demo_target_parts, read_demo_file,
@@ -194,9 +194,16 @@ pub fn run(args: Args) -> Result<()> {
         };
         let mut pair = pair.clone();
         pair.representative_id = object.clone();
-        if pair_finished(&out, &pair) {
-            println!("{}: finished earlier, skipped", pair_stem(&pair));
-            continue;
+        match pair_status(&out, &pair, demos)? {
+            PairStatus::Finished => {
+                println!("{}: finished earlier, skipped", pair_stem(&pair));
+                continue;
+            }
+            PairStatus::Stale => println!(
+                "{}: finished earlier with other demonstrations; transferring again",
+                pair_stem(&pair)
+            ),
+            PairStatus::Open => {}
         }
         let r = run_pair(
             &hand,
