@@ -117,12 +117,7 @@ pub fn friction_force_closure_energy(
     let m = n * k;
     let mut dirs = Vec::with_capacity(m);
     for nn in normals {
-        let a = if nn.x.abs() < 0.9 {
-            Vec3::x()
-        } else {
-            Vec3::y()
-        };
-        let u = nn.cross(&a).normalize();
+        let u = crate::init::any_orthogonal(nn);
         let v = nn.cross(&u);
         for t in [u, -u, v, -v] {
             dirs.push(nn + t * mu);

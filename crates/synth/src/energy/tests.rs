@@ -172,25 +172,15 @@ fn frictionless_limit_of_the_friction_energy_is_the_normal_force_energy() {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
     for _ in 0..50 {
         let n = rng.random_range(2..=5);
-        let p: Vec<Point3> = (0..n)
-            .map(|_| {
-                Point3::new(
-                    rng.random_range(-0.05..0.05),
-                    rng.random_range(-0.05..0.05),
-                    rng.random_range(-0.05..0.05),
-                )
-            })
-            .collect();
-        let normals: Vec<Vec3> = (0..n)
-            .map(|_| {
-                Vec3::new(
-                    rng.random_range(-1.0..1.0),
-                    rng.random_range(-1.0..1.0),
-                    rng.random_range(-1.0..1.0),
-                )
-                .normalize()
-            })
-            .collect();
+        let mut random_vec = |half: f64| {
+            Vec3::new(
+                rng.random_range(-half..half),
+                rng.random_range(-half..half),
+                rng.random_range(-half..half),
+            )
+        };
+        let p: Vec<Point3> = (0..n).map(|_| Point3::from(random_vec(0.05))).collect();
+        let normals: Vec<Vec3> = (0..n).map(|_| random_vec(1.0).normalize()).collect();
         let exact = force_closure_energy(&p, &normals, 0.2).0;
         let (with_edges, forces) = friction_force_closure_energy(&p, &normals, 0.2, 0.0);
         // Equal up to the regulariser (ε‖λ‖² ≤ 1e-6 · n²).
