@@ -43,6 +43,8 @@ pub struct Args {
     #[arg(long)]
     out: Option<PathBuf>,
     /// Synthesis settings as JSON (`SynthConfig`, unknown keys rejected). Default: docs/SYNTH.md.
+    /// `{"weights": {"force_closure_friction": 1.0}}` switches E_fc to friction cones (large
+    /// balls and boxes that normal forces cannot balance).
     #[arg(long)]
     config: Option<PathBuf>,
     /// Optimiser iterations per candidate (overrides the config).

@@ -91,7 +91,8 @@ struct DemosArgs {
     #[arg(long, default_value = "use-part-normal")]
     init: String,
     /// odg-synth settings as JSON (`SynthConfig`, unknown keys rejected; default odg-synth's,
-    /// with the stricter demonstration filters applied on top).
+    /// with the stricter demonstration filters applied on top). `{"weights":
+    /// {"force_closure_friction": 1.0}}` uses the friction-cone E_fc (docs/SYNTH.md).
     #[arg(long)]
     synth_config: Option<PathBuf>,
     #[arg(long, default_value_t = 0)]
