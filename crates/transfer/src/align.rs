@@ -324,7 +324,7 @@ pub fn run_pair<K: Kinematics>(
     std::fs::create_dir_all(&targets_dir).map_err(|e| io_err(&targets_dir, e))?;
     for t in &targets {
         let done_path = targets_dir.join(format!("{}.json", t.replace('/', "__")));
-        if let Some(done) = read_target_done(&done_path, t, seed, &digest)? {
+        if let Some(done) = read_target_done(&done_path, t, seed, demos.len(), &digest)? {
             target_seconds.insert(t.clone(), done.seconds);
             attempts.extend(done.attempts);
             continue;
@@ -400,6 +400,7 @@ fn read_target_done(
     path: &Path,
     target: &str,
     seed: u64,
+    demonstrations: usize,
     digest: &str,
 ) -> Result<Option<TargetDone>, TransferError> {
     if !path.exists() {
@@ -409,7 +410,7 @@ fn read_target_done(
     let done: TargetDone = serde_json::from_str(&text).map_err(|e| io_err(path, e))?;
     let same_demos = match &done.demo_digest {
         Some(d) => d == digest,
-        None => digest.ends_with(&format!("/{}", done.demonstrations)),
+        None => done.demonstrations == demonstrations,
     };
     Ok((done.target_id == target && done.seed == seed && same_demos).then_some(done))
 }

@@ -180,7 +180,7 @@ fn simplex_qp(h: &DMatrix<f64>, b: f64, total: f64) -> DVector<f64> {
         let Some(sol) = kkt.lu().solve(&rhs) else {
             break;
         };
-        let blocked = idx.iter().enumerate().any(|(a, _)| sol[a] < 0.0);
+        let blocked = (0..f).any(|a| sol[a] < 0.0);
         if !blocked {
             for (a, &i) in idx.iter().enumerate() {
                 nu[i] = sol[a];
@@ -236,19 +236,29 @@ pub(crate) fn add(
 ) -> f64 {
     let points: Vec<Point3> = contacts.iter().map(|c| c.point_in_object).collect();
     let normals: Vec<Vec3> = contacts.iter().map(|c| c.sample.normal).collect();
-    let (e, forces) = if friction > 0.0 {
-        friction_force_closure_energy(&points, &normals, w_min, friction)
+    // Each contact force as a direction and a magnitude: the normal and its weight without
+    // friction (the frictionless arithmetic exactly as before friction existed), the force
+    // itself and 1 with friction.
+    let (e, forces): (f64, Vec<(Vec3, f64)>) = if friction > 0.0 {
+        let (e, f) = friction_force_closure_energy(&points, &normals, w_min, friction);
+        (e, f.into_iter().map(|f| (f, 1.0)).collect())
     } else {
         let (e, w) = force_closure_energy(&points, &normals, w_min);
-        (e, normals.iter().zip(&w).map(|(n, wi)| n * *wi).collect())
+        (e, normals.iter().copied().zip(w).collect())
     };
     // ∂E/∂x_i = 2 f_i × τ with τ = Σ x_j × f_j (forces held at their minimiser).
     let mut torque = Vec3::zeros();
-    for (x, f) in points.iter().zip(&forces) {
-        torque += x.coords.cross(f);
+    for (x, (direction, magnitude)) in points.iter().zip(&forces) {
+        torque += x.coords.cross(direction) * *magnitude;
     }
-    for (c, f) in contacts.iter().zip(&forces) {
-        push(lg, c.link, &c.point_in_link, weight, 2.0 * f.cross(&torque));
+    for (c, (direction, magnitude)) in contacts.iter().zip(&forces) {
+        push(
+            lg,
+            c.link,
+            &c.point_in_link,
+            weight,
+            2.0 * magnitude * direction.cross(&torque),
+        );
     }
     e
 }
