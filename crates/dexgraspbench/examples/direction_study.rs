@@ -85,8 +85,10 @@ fn main() {
         let g = &data.grasps[i];
         let scene = &scenes[index[&(g.obj_path.clone(), g.obj_scale.to_bits())]];
         let t = Instant::now();
-        let tr = Evaluator::new(scene, &cfg).hold_trajectories(g);
-        let line = serde_json::json!({"id": g.id, "seconds": t.elapsed().as_secs_f64(), "trajectories": tr});
+        let line = match Evaluator::new(scene, &cfg).hold_trajectories(g) {
+            Ok(tr) => serde_json::json!({"id": g.id, "seconds": t.elapsed().as_secs_f64(), "trajectories": tr}),
+            Err(e) => serde_json::json!({"id": g.id, "seconds": t.elapsed().as_secs_f64(), "error": e.to_string()}),
+        };
         writeln!(out.lock().unwrap(), "{line}").expect("write");
         let k = count.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
         if k % 20 == 0 {

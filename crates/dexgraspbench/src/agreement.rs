@@ -242,6 +242,9 @@ pub struct AgreementReport {
     pub grasps_per_s: f64,
     /// Rayon worker threads used.
     pub threads: usize,
+    /// Grasps whose rollout ended in a MuJoCo error (counted as our failures; each verdict
+    /// in `details` carries its error).
+    pub simulation_errors: usize,
     /// Every grasp (ours vs peer), in file order.
     pub details: Vec<GraspComparison>,
 }
@@ -334,6 +337,7 @@ pub fn compare_with_peer(
         wall_s,
         grasps_per_s: indices.len() as f64 / wall_s.max(1e-9),
         threads,
+        simulation_errors: ours.iter().filter(|o| o.error.is_some()).count(),
         details,
     })
 }

@@ -23,6 +23,8 @@ use crate::record::GraspRecord;
 use crate::scene::DgbScene;
 use mujoco_rs::prelude::*;
 use nalgebra::{Quaternion, Vector3};
+use odg_sim::SimError;
+use odg_sim::fatal;
 use serde::Serialize;
 use std::sync::Arc;
 
@@ -65,6 +67,10 @@ pub struct Verdict {
     pub direction_deltas: [Option<[f64; 2]>; 6],
     /// MuJoCo steps this evaluation simulated.
     pub steps: usize,
+    /// A MuJoCo error that ended this grasp's rollout (naming the stage); the grasp then
+    /// counts as a failure and the other grasps still run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
 }
 
 /// `(|p − p0|, 2·acos(w(q·q0⁻¹)))` exactly as DexGraspBench's `np_get_delta_qpos` (no sign
@@ -264,7 +270,12 @@ impl<'a> Evaluator<'a> {
     }
 
     /// DexGraspBench's `reset_pose_qpos`: reset the data, set qpos, ctrl and mocap, forward.
-    fn reset(&self, d: &mut Data, hand: &[f64; QPOS_DIM], obj_pose: &[f64; 7]) {
+    fn reset(
+        &self,
+        d: &mut Data,
+        hand: &[f64; QPOS_DIM],
+        obj_pose: &[f64; 7],
+    ) -> Result<(), SimError> {
         d.reset();
         {
             let q = d.qpos_mut();
@@ -276,7 +287,7 @@ impl<'a> Evaluator<'a> {
         d.ctrl_mut().copy_from_slice(&ctrl);
         d.mocap_pos_mut()[0] = [hand[0], hand[1], hand[2]];
         d.mocap_quat_mut()[0] = [hand[3], hand[4], hand[5], hand[6]];
-        d.forward();
+        fatal::forward(d, "reset to the pregrasp")
     }
 
     /// Deepest (hand–object, hand–hand) penetration among the current contacts, m (≥ 0).
@@ -304,7 +315,7 @@ impl<'a> Evaluator<'a> {
         a: &[f64; QPOS_DIM],
         b: &[f64; QPOS_DIM],
         steps: &mut usize,
-    ) {
+    ) -> Result<(), SimError> {
         let n = self.cfg.interp_waypoints;
         let pos = if self.cfg.root_position_interp_f32 {
             linspace_f32(&a[..3], &b[..3], n)
@@ -318,12 +329,13 @@ impl<'a> Evaluator<'a> {
             d.mocap_quat_mut()[0] = quat[j];
             d.ctrl_mut().copy_from_slice(&ctrl[j]);
             // DexGraspBench calls mj_forward after setting the targets; kept for fidelity.
-            d.forward();
+            fatal::forward(d, "interpolation")?;
             for _ in 0..self.cfg.steps_per_waypoint {
-                d.step();
+                fatal::step(d, "interpolation")?;
             }
             *steps += self.cfg.steps_per_waypoint;
         }
+        Ok(())
     }
 
     /// Applies one direction's force and runs the checks. Returns (failed, Δpos, Δangle).
@@ -333,7 +345,7 @@ impl<'a> Evaluator<'a> {
         dir: usize,
         initial: &[f64; 7],
         steps: &mut usize,
-    ) -> (bool, f64, f64) {
+    ) -> Result<(bool, f64, f64), SimError> {
         let f = self.cfg.force_per_kg * self.cfg.obj_mass_kg;
         let dv = DIRECTIONS[dir];
         d.xfrc_applied_mut()[self.scene.object_body] =
@@ -342,13 +354,13 @@ impl<'a> Evaluator<'a> {
         let mut previous = *initial;
         for check in 0..self.cfg.checks {
             for _ in 0..self.cfg.steps_per_check {
-                d.step();
+                fatal::step(d, DIRECTION_NAMES[dir])?;
             }
             *steps += self.cfg.steps_per_check;
             let now = self.object_pose(d);
             (dp, da) = delta_pose(initial, &now);
             if !(dp < self.cfg.trans_threshold_m && da < self.cfg.angle_threshold_deg) {
-                return (true, dp, da);
+                return Ok((true, dp, da));
             }
             if let Some(st) = &self.cfg.settled_stop {
                 let (creep_m, creep_deg) = delta_pose(&previous, &now);
@@ -361,22 +373,25 @@ impl<'a> Evaluator<'a> {
                     && dp + left * creep_m < self.cfg.trans_threshold_m
                     && da + left * creep_deg < self.cfg.angle_threshold_deg
                 {
-                    return (false, dp, da);
+                    return Ok((false, dp, da));
                 }
             }
             previous = now;
         }
-        (false, dp, da)
+        Ok((false, dp, da))
     }
 
     /// Diagnostic: the object pose after the reset, each interpolation stage and the first
     /// check of direction −x, with the first waypoint values, for comparing step by step with
     /// another implementation.
-    pub fn trace(&self, g: &GraspRecord) -> Vec<(String, Vec<f64>)> {
+    ///
+    /// # Errors
+    /// A MuJoCo error during the rollout, naming the stage.
+    pub fn trace(&self, g: &GraspRecord) -> Result<Vec<(String, Vec<f64>)>, SimError> {
         let mut d: Data = MjData::new(self.scene.model.clone());
         let mut out = Vec::new();
         let mut steps = 0;
-        self.reset(&mut d, &g.pregrasp_qpos, &g.obj_pose);
+        self.reset(&mut d, &g.pregrasp_qpos, &g.obj_pose)?;
         out.push(("ctrl0".into(), d.ctrl().to_vec()));
         let n = self.cfg.interp_waypoints;
         let pos = if self.cfg.root_position_interp_f32 {
@@ -405,35 +420,38 @@ impl<'a> Evaluator<'a> {
                     .collect(),
             ));
         }
-        self.interp_stage(&mut d, &g.pregrasp_qpos, &g.grasp_qpos, &mut steps);
+        self.interp_stage(&mut d, &g.pregrasp_qpos, &g.grasp_qpos, &mut steps)?;
         out.push(("after stage1 obj".into(), self.object_pose(&d).to_vec()));
         out.push(("after stage1 hand".into(), d.qpos()[..3].to_vec()));
-        self.interp_stage(&mut d, &g.grasp_qpos, &g.squeeze_qpos, &mut steps);
+        self.interp_stage(&mut d, &g.grasp_qpos, &g.squeeze_qpos, &mut steps)?;
         out.push(("after stage2 obj".into(), self.object_pose(&d).to_vec()));
         let f = self.cfg.force_per_kg * self.cfg.obj_mass_kg;
         d.xfrc_applied_mut()[self.scene.object_body] = [-f, 0.0, 0.0, 0.0, 0.0, 0.0];
         for _ in 0..self.cfg.steps_per_check {
-            d.step();
+            fatal::step(&mut d, "-x")?;
         }
         out.push(("after 50 obj".into(), self.object_pose(&d).to_vec()));
-        out
+        Ok(out)
     }
 
     /// Diagnostic: the object pose at every check of every direction, each run through all
     /// `checks` whatever happens (no threshold or settled stop), from one shared approach.
     /// `None` when the pregrasp is rejected for penetration. From these poses the verdict of any
     /// direction order and any early-stop rule can be worked out without simulating again.
-    pub fn hold_trajectories(&self, g: &GraspRecord) -> Option<HoldTrajectories> {
+    ///
+    /// # Errors
+    /// A MuJoCo error during the rollout, naming the stage.
+    pub fn hold_trajectories(&self, g: &GraspRecord) -> Result<Option<HoldTrajectories>, SimError> {
         let mut d: Data = MjData::new(self.scene.model.clone());
-        self.reset(&mut d, &g.pregrasp_qpos, &g.obj_pose);
+        self.reset(&mut d, &g.pregrasp_qpos, &g.obj_pose)?;
         let (ho, hh) = self.penetrations(&d);
         if ho > self.cfg.max_penetration_m || hh > self.cfg.max_penetration_m {
-            return None;
+            return Ok(None);
         }
         let initial = self.object_pose(&d);
         let mut approach_steps = 0;
-        self.interp_stage(&mut d, &g.pregrasp_qpos, &g.grasp_qpos, &mut approach_steps);
-        self.interp_stage(&mut d, &g.grasp_qpos, &g.squeeze_qpos, &mut approach_steps);
+        self.interp_stage(&mut d, &g.pregrasp_qpos, &g.grasp_qpos, &mut approach_steps)?;
+        self.interp_stage(&mut d, &g.grasp_qpos, &g.squeeze_qpos, &mut approach_steps)?;
         let approached = d.clone();
         let f = self.cfg.force_per_kg * self.cfg.obj_mass_kg;
         let mut per_direction = Vec::with_capacity(DIRECTIONS.len());
@@ -446,49 +464,63 @@ impl<'a> Evaluator<'a> {
             let mut poses = Vec::with_capacity(self.cfg.checks);
             for _ in 0..self.cfg.checks {
                 for _ in 0..self.cfg.steps_per_check {
-                    d.step();
+                    fatal::step(&mut d, "hold")?;
                 }
                 poses.push(self.object_pose(&d));
             }
             per_direction.push(poses);
         }
-        Some(HoldTrajectories {
+        Ok(Some(HoldTrajectories {
             initial,
             approach_steps,
             per_direction,
-        })
+        }))
     }
 
-    /// Runs the whole protocol on one grasp.
+    /// Runs the whole protocol on one grasp. A MuJoCo error during the rollout makes the
+    /// verdict a failure carrying the error (the directions simulated before it keep their
+    /// deltas); it does not end the process.
     pub fn evaluate(&self, g: &GraspRecord) -> Verdict {
-        let mut d: Data = MjData::new(self.scene.model.clone());
-        self.reset(&mut d, &g.pregrasp_qpos, &g.obj_pose);
-        let (ho, hh) = self.penetrations(&d);
         let mut v = Verdict {
             success: false,
             delta_pos_m: REJECTED_DELTA,
             delta_angle_deg: REJECTED_DELTA,
             rejected_for_penetration: false,
-            pregrasp_hand_object_penetration_m: ho,
-            pregrasp_self_penetration_m: hh,
+            pregrasp_hand_object_penetration_m: 0.0,
+            pregrasp_self_penetration_m: 0.0,
             failed_direction: None,
             direction_deltas: [None; 6],
             steps: 0,
+            error: None,
         };
+        if let Err(e) = self.run_protocol(g, &mut v) {
+            v.success = false;
+            v.error = Some(e.to_string());
+        }
+        v
+    }
+
+    /// The protocol's rollout, filling `v` as it goes.
+    fn run_protocol(&self, g: &GraspRecord, v: &mut Verdict) -> Result<(), SimError> {
+        let mut d: Data = MjData::new(self.scene.model.clone());
+        self.reset(&mut d, &g.pregrasp_qpos, &g.obj_pose)?;
+        let (ho, hh) = self.penetrations(&d);
+        v.pregrasp_hand_object_penetration_m = ho;
+        v.pregrasp_self_penetration_m = hh;
         if ho > self.cfg.max_penetration_m || hh > self.cfg.max_penetration_m {
             v.rejected_for_penetration = true;
-            return v;
+            return Ok(());
         }
         let initial = self.object_pose(&d);
         let mut steps = 0;
-        let approach = |d: &mut Data, steps: &mut usize| {
-            self.reset(d, &g.pregrasp_qpos, &g.obj_pose);
-            self.interp_stage(d, &g.pregrasp_qpos, &g.grasp_qpos, steps);
-            self.interp_stage(d, &g.grasp_qpos, &g.squeeze_qpos, steps);
+        let approach = |d: &mut Data, steps: &mut usize| -> Result<(), SimError> {
+            self.reset(d, &g.pregrasp_qpos, &g.obj_pose)?;
+            self.interp_stage(d, &g.pregrasp_qpos, &g.grasp_qpos, steps)?;
+            self.interp_stage(d, &g.grasp_qpos, &g.squeeze_qpos, steps)
         };
         let approached = match self.cfg.approach {
             ApproachMode::Shared => {
-                approach(&mut d, &mut steps);
+                approach(&mut d, &mut steps)?;
                 Some(d.clone())
             }
             ApproachMode::PerDirection => None,
@@ -498,9 +530,11 @@ impl<'a> Evaluator<'a> {
                 Some(a) => a
                     .copy_to(&mut d)
                     .expect("the branch copy has the scene's own model"),
-                None => approach(&mut d, &mut steps),
+                None => approach(&mut d, &mut steps)?,
             }
-            let (failed, p, a) = self.hold(&mut d, dir, &initial, &mut steps);
+            let held = self.hold(&mut d, dir, &initial, &mut steps);
+            v.steps = steps;
+            let (failed, p, a) = held?;
             v.direction_deltas[dir] = Some([p, a]);
             if failed {
                 v.failed_direction = Some(dir);
@@ -517,7 +551,7 @@ impl<'a> Evaluator<'a> {
         v.delta_pos_m = dp;
         v.delta_angle_deg = da;
         v.steps = steps;
-        v
+        Ok(())
     }
 }
 
@@ -525,6 +559,47 @@ impl<'a> Evaluator<'a> {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+
+    /// A MuJoCo error in one grasp's rollout (here: the data arena of a real peer scene shrunk
+    /// to 16 kB) is that grasp's failed verdict naming the stage, and the same thread then
+    /// evaluates the grasp normally in the intact scene.
+    #[test]
+    fn a_mujoco_error_is_a_failed_verdict_and_the_next_grasp_still_runs() {
+        use crate::{ObjectAssets, PeerData};
+        let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("../../../shared/peer/dexgraspbench-example");
+        let data = PeerData::try_load(&dir).expect("the shared peer data beside the checkout");
+        let cfg = ProtocolConfig::default();
+        // A grasp the peer judged successful, so that the intact rollout runs every direction.
+        let i = (0..data.grasps.len())
+            .find(|&i| data.records[i].dexgraspbench.as_ref().is_some_and(|v| v.success))
+            .expect("the peer data has a successful grasp");
+        let g = &data.grasps[i];
+        let assets = ObjectAssets::try_load(&g.obj_path, cfg.piece_order).unwrap();
+        let scene = DgbScene::try_build(&data.hand_xml, &assets, g.obj_scale, &cfg).unwrap();
+        let mut small = (*scene.model).clone();
+        // SAFETY: only the arena size the next MjData allocates is changed.
+        unsafe { small.ffi_mut().narena = 16 * 1024 };
+        let starved = DgbScene {
+            model: Arc::new(small),
+            ctrl_from_joints: scene.ctrl_from_joints.clone(),
+            ..scene
+        };
+        let v = Evaluator::new(&starved, &cfg).evaluate(g);
+        let error = v.error.clone().expect("16 kB of arena overflows in the rollout");
+        eprintln!("{error}");
+        assert!(!v.success, "a grasp whose rollout failed is not a success");
+        assert!(
+            ["reset", "interpolation", "-x", "+x", "-y", "+y", "-z", "+z"]
+                .iter()
+                .any(|stage| error.contains(stage)),
+            "the error names the stage: {error}"
+        );
+        let scene = DgbScene::try_build(&data.hand_xml, &assets, g.obj_scale, &cfg).unwrap();
+        let ok = Evaluator::new(&scene, &cfg).evaluate(g);
+        assert_eq!(ok.error, None);
+        assert!(ok.success, "the intact scene gives the peer's verdict: {ok:?}");
+    }
 
     #[test]
     fn delta_pose_matches_hand_computed_values() {

@@ -258,7 +258,8 @@ fn reordered_and_settled_evaluations_keep_the_literal_verdicts() {
             // The recorded poses: the last +z pose gives the protocol's own reported Δ.
             let tr = Evaluator::new(&scene, &literal)
                 .hold_trajectories(g)
-                .unwrap();
+                .expect("no MuJoCo error")
+                .expect("not rejected for penetration");
             assert_eq!(tr.per_direction.len(), 6);
             assert!(tr.per_direction.iter().all(|p| p.len() == literal.checks));
             let last = &tr.per_direction[5][literal.checks - 1];

@@ -313,6 +313,15 @@ fn eval(a: EvalArgs) -> anyhow::Result<()> {
         "throughput       {:.2} grasps/s ({:.1} s wall, {} threads)",
         report.grasps_per_s, report.wall_s, report.threads
     );
+    if report.simulation_errors > 0 {
+        println!(
+            "MuJoCo errors    {} grasp(s), counted as our failures:",
+            report.simulation_errors
+        );
+        for d in report.details.iter().filter(|d| d.ours.error.is_some()) {
+            println!("  {}: {}", d.id, d.ours.error.as_deref().unwrap_or_default());
+        }
+    }
     println!();
     println!(
         "{:<52} {:>6} {:>8} {:>8} {:>7}",
