@@ -99,6 +99,61 @@ fn synthesised_grasp_on_a_simple_object_passes_simulation() {
         r["total"]["max_penetration_depth_m"].as_f64().unwrap() < 0.002,
         "{r}"
     );
+
+    // `synth merge`: a run with other settings (one candidate of one iteration) keeps nothing
+    // on the object; merging fills it from this run and records where it came from.
+    let empty_dir = scratch("one-empty");
+    let empty = empty_dir.to_str().unwrap();
+    let o = synth(&[
+        "--objects",
+        SIMPLE,
+        "--per-object",
+        "1",
+        "--iterations",
+        "1",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        empty,
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        summaries(&empty_dir)[0]["kept"],
+        0,
+        "one iteration keeps nothing"
+    );
+    let o = synth(&["merge", "--from", out, "--into", empty]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        stdout.contains(&format!("merged {SIMPLE}: {kept} grasps")),
+        "{stdout}"
+    );
+    assert_eq!(summaries(&empty_dir)[0]["kept"].as_u64().unwrap(), kept);
+    let log: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(empty_dir.join("merged.json")).unwrap())
+            .unwrap();
+    assert_eq!(log["objects"][0]["object_id"], SIMPLE);
+    assert_eq!(log["objects"][0]["run"]["seed"], 1);
+    assert_eq!(log["objects"][0]["replaced"]["kept"], 0);
+    let o = synth(&["report", "--out", empty]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains(&format!("merged from another run: {SIMPLE}")),
+        "{stdout}"
+    );
+    // Merging back would replace grasps of that run's own: refused, naming the object.
+    let o = synth(&["merge", "--from", empty, "--into", out, "--objects", SIMPLE]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && stderr.contains("grasps of its own run"),
+        "{stderr}"
+    );
+    let _ = std::fs::remove_dir_all(&empty_dir);
 }
 
 #[test]

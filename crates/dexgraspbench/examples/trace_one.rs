@@ -22,7 +22,10 @@ fn main() {
     if let Ok(p) = std::env::var("SAVE_MJB") {
         m.save_to_file(&p).expect("save");
     }
-    for (k, v) in Evaluator::new(&scene, &cfg).trace(g).expect("MuJoCo rollout") {
+    for (k, v) in Evaluator::new(&scene, &cfg)
+        .trace(g)
+        .expect("MuJoCo rollout")
+    {
         println!("{k} {v:?}");
     }
 }

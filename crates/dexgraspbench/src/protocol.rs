@@ -572,7 +572,12 @@ mod tests {
         let cfg = ProtocolConfig::default();
         // A grasp the peer judged successful, so that the intact rollout runs every direction.
         let i = (0..data.grasps.len())
-            .find(|&i| data.records[i].dexgraspbench.as_ref().is_some_and(|v| v.success))
+            .find(|&i| {
+                data.records[i]
+                    .dexgraspbench
+                    .as_ref()
+                    .is_some_and(|v| v.success)
+            })
             .expect("the peer data has a successful grasp");
         let g = &data.grasps[i];
         let assets = ObjectAssets::try_load(&g.obj_path, cfg.piece_order).unwrap();
@@ -586,7 +591,10 @@ mod tests {
             ..scene
         };
         let v = Evaluator::new(&starved, &cfg).evaluate(g);
-        let error = v.error.clone().expect("16 kB of arena overflows in the rollout");
+        let error = v
+            .error
+            .clone()
+            .expect("16 kB of arena overflows in the rollout");
         eprintln!("{error}");
         assert!(!v.success, "a grasp whose rollout failed is not a success");
         assert!(
@@ -598,7 +606,10 @@ mod tests {
         let scene = DgbScene::try_build(&data.hand_xml, &assets, g.obj_scale, &cfg).unwrap();
         let ok = Evaluator::new(&scene, &cfg).evaluate(g);
         assert_eq!(ok.error, None);
-        assert!(ok.success, "the intact scene gives the peer's verdict: {ok:?}");
+        assert!(
+            ok.success,
+            "the intact scene gives the peer's verdict: {ok:?}"
+        );
     }
 
     #[test]

@@ -74,6 +74,9 @@ pub struct FolderReport {
     pub without_grasp: Vec<(String, String)>,
     /// Why candidates were dropped, summed over the objects' summaries.
     pub failures: shard::FailureCounts,
+    /// Objects copied in from other runs (`synth merge`, `merged.json`), with the folder
+    /// each came from.
+    pub merged: Vec<(String, String)>,
 }
 
 fn mean(v: &[f64]) -> Option<f64> {
@@ -178,11 +181,17 @@ pub fn try_report(dir: &Path) -> Result<FolderReport, SynthError> {
             .filter_map(|c| c.diversity)
             .collect::<Vec<_>>(),
     );
+    let merged = crate::merge::MergeLog::try_read(dir)?
+        .objects
+        .into_iter()
+        .map(|m| (m.object_id, m.from))
+        .collect();
     Ok(FolderReport {
         categories,
         total,
         without_grasp,
         failures,
+        merged,
     })
 }
 

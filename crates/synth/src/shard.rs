@@ -437,7 +437,7 @@ pub fn read_parquet(path: &Path) -> Result<Vec<GraspRecord>, SynthError> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     pub(crate) fn record(i: u32) -> GraspRecord {

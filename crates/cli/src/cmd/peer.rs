@@ -319,7 +319,11 @@ fn eval(a: EvalArgs) -> anyhow::Result<()> {
             report.simulation_errors
         );
         for d in report.details.iter().filter(|d| d.ours.error.is_some()) {
-            println!("  {}: {}", d.id, d.ours.error.as_deref().unwrap_or_default());
+            println!(
+                "  {}: {}",
+                d.id,
+                d.ours.error.as_deref().unwrap_or_default()
+            );
         }
     }
     println!();

@@ -59,6 +59,25 @@ pub struct Args {
 enum SynthCommand {
     /// Yield, six-direction success, depth and diversity per category of a synthesis folder.
     Report(ReportArgs),
+    /// Copy objects that kept no grasp in one run folder from another run's folder (other
+    /// settings, e.g. the friction-cone E_fc), recording each in INTO/merged.json.
+    #[command(
+        long_about = "Copy objects from another synthesis run into this run's folder.\n\n        A run folder holds one run's settings and refuses a rerun with others; some objects only         yield grasps under other settings (large balls and tissue boxes need the friction-cone         E_fc). This copies, per object, the shard and summary of FROM into INTO where INTO's         object kept no grasp (or is absent), and records each in INTO/merged.json with FROM's         run settings and the summary it replaced. Objects with grasps of INTO's own run are never         replaced (listing one is an error). Resumable: a rerun finishes an interrupted merge and         leaves finished ones alone. Annotate INTO afterwards (`annotate` skips what it has)."
+    )]
+    Merge(MergeArgs),
+}
+
+#[derive(clap::Args, Debug)]
+struct MergeArgs {
+    /// The run folder to copy objects from.
+    #[arg(long)]
+    from: PathBuf,
+    /// The run folder to copy them into.
+    #[arg(long)]
+    into: PathBuf,
+    /// Only these pool ids (default: every object with grasps in FROM that kept none in INTO).
+    #[arg(long, num_args = 1..)]
+    objects: Option<Vec<String>>,
 }
 
 #[derive(clap::Args, Debug)]
@@ -97,8 +116,10 @@ fn read_config(path: &Path) -> Result<SynthConfig> {
 }
 
 pub fn run(args: Args) -> Result<()> {
-    if let Some(SynthCommand::Report(r)) = args.command {
-        return report(&r);
+    match &args.command {
+        Some(SynthCommand::Report(r)) => return report(r),
+        Some(SynthCommand::Merge(m)) => return merge(m),
+        None => {}
     }
     let out = args
         .out
@@ -236,10 +257,38 @@ fn report(args: &ReportArgs) -> Result<()> {
     for (id, reason) in &r.without_grasp {
         println!("no grasp: {id}: {reason}");
     }
+    for (id, from) in &r.merged {
+        println!("merged from another run: {id} (from {from}; settings in merged.json)");
+    }
     if let Some(path) = &args.json {
         std::fs::write(path, serde_json::to_string_pretty(&r)?)
             .with_context(|| format!("writing {}", path.display()))?;
     }
+    Ok(())
+}
+
+fn merge(args: &MergeArgs) -> Result<()> {
+    let r = odg_synth::merge::merge_objects(&args.from, &args.into, args.objects.as_deref())
+        .with_context(|| {
+            format!(
+                "merging {} into {}",
+                args.from.display(),
+                args.into.display()
+            )
+        })?;
+    for (id, grasps) in &r.merged {
+        println!("merged {id}: {grasps} grasps");
+    }
+    for id in &r.already_merged {
+        println!("already merged: {id}");
+    }
+    println!(
+        "{} objects merged ({} grasps), {} merged before; see {}",
+        r.merged.len(),
+        r.merged.iter().map(|m| m.1).sum::<usize>(),
+        r.already_merged.len(),
+        args.into.join(odg_synth::merge::MergeLog::FILE).display()
+    );
     Ok(())
 }
 
