@@ -3,8 +3,12 @@
 //! Layout: next to the Scale shards, `annotations/<shard stem>.jsonl`, one JSON line per
 //! annotated grasp ([`StoredAnnotation`]), appended and flushed as each grasp finishes, so a
 //! killed run loses at most the grasps in flight. A re-run skips every grasp that has a
-//! line (resumable). Grasps that could not be annotated are listed, with the reason, in
-//! `annotations/skipped.jsonl` (appended per run) and never get an annotation line.
+//! line (resumable). Each line records a digest of the grasp it describes: when a shard is
+//! written again with another grasp under the same key (a transfer pair redone with changed
+//! demonstrations), the old line no longer applies — the grasp is annotated again and the
+//! dataset build uses the matching line. Grasps that could not be annotated are listed, with
+//! the reason, in `annotations/skipped.jsonl` (appended per run) and never get an annotation
+//! line.
 
 use crate::error::DataError;
 use crate::scene::{GraspScene, HandContext, ObjectContext, SkipReason, grasp_key};
@@ -32,6 +36,10 @@ pub struct StoredAnnotation {
     /// The measured contacts behind it.
     pub contacts: Vec<LinkContactFact>,
     pub record: AnnotationRecord,
+    /// [`grasp_digest`] of the grasp it describes. Lines written before session 7 have none
+    /// and are trusted for their key.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub grasp_digest: Option<String>,
 }
 
 impl StoredAnnotation {
@@ -39,6 +47,31 @@ impl StoredAnnotation {
     pub fn key(&self) -> String {
         grasp_key(&self.object_id, self.grasp_index, self.seed)
     }
+
+    /// Whether this line describes `record`: same key and, when the line has a digest, the
+    /// same grasp.
+    pub fn describes(&self, record: &GraspRecord) -> bool {
+        self.object_id == record.object_id
+            && self.grasp_index == record.grasp_index
+            && self.seed == record.seed
+            && self
+                .grasp_digest
+                .as_ref()
+                .is_none_or(|d| *d == grasp_digest(record))
+    }
+}
+
+/// FNV-1a (64 bit) over the bits of the grasp's 31 numbers, as 16 hex digits: what an
+/// annotation line is checked against.
+pub fn grasp_digest(record: &GraspRecord) -> String {
+    let mut h: u64 = 0xcbf29ce484222325;
+    for v in &record.grasp {
+        for b in v.to_bits().to_le_bytes() {
+            h ^= b as u64;
+            h = h.wrapping_mul(0x100000001b3);
+        }
+    }
+    format!("{h:016x}")
 }
 
 /// Which annotator to run.
@@ -83,6 +116,9 @@ pub struct AnnotateReport {
     pub functional: usize,
     /// Grasps that already had an annotation (skipped: resumed).
     pub already_annotated: usize,
+    /// Of the grasps annotated by this run, those whose key had a line for another grasp (the
+    /// shard was written again since): annotated again.
+    pub stale_replaced: usize,
     /// Grasps or shards skipped, with reasons.
     pub skipped: Vec<SkipReason>,
     /// Shards read.
@@ -247,11 +283,11 @@ pub fn annotate_scale(
         let store = store_path(scale_dir, &shard.path);
         let (existing, bad_lines) = read_annotations(&store)?;
         skipped.extend(bad_lines);
-        let done: BTreeSet<String> = existing.iter().map(|a| a.key()).collect();
+        let keys: BTreeSet<String> = existing.iter().map(|a| a.key()).collect();
         let pending: Vec<&GraspRecord> = shard
             .records
             .iter()
-            .filter(|r| !done.contains(&grasp_key(&r.object_id, r.grasp_index, r.seed)))
+            .filter(|r| !existing.iter().any(|a| a.describes(r)))
             .collect();
         report.already_annotated += shard.records.len() - pending.len();
         if pending.is_empty() {
@@ -259,6 +295,10 @@ pub fn annotate_scale(
         }
         let pending: Vec<&GraspRecord> = pending.into_iter().take(budget).collect();
         budget -= pending.len();
+        report.stale_replaced += pending
+            .iter()
+            .filter(|r| keys.contains(&grasp_key(&r.object_id, r.grasp_index, r.seed)))
+            .count();
         let object = match pool
             .asset(&shard.object_id)
             .map_err(|e| e.to_string())
@@ -339,6 +379,7 @@ pub fn annotate_scale(
                     contact_text: facts.contact_text,
                     contacts: facts.contacts,
                     record,
+                    grasp_digest: Some(grasp_digest(r)),
                 };
                 let text = serde_json::to_string(&line).expect("plain data serialises");
                 let mut f = writer.lock().expect("store writer lock");

@@ -21,7 +21,7 @@ use parquet::file::reader::FileReader;
 use parquet::record::{ListAccessor, RowAccessor};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use std::collections::{BTreeMap, BTreeSet, HashMap};
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 /// The manifest's `format` value.
@@ -290,8 +290,6 @@ pub fn build_dataset(
     for shard in &shards {
         let (annotations, bad) = read_annotations(&store_path(scale_dir, &shard.path))?;
         skipped.extend(bad);
-        let by_key: HashMap<String, &StoredAnnotation> =
-            annotations.iter().map(|a| (a.key(), a)).collect();
         let shard_keys: BTreeSet<String> = shard
             .records
             .iter()
@@ -308,13 +306,25 @@ pub fn build_dataset(
                 });
             }
         }
+        // Per grasp, the last line that describes it (a line for another grasp under the same
+        // key is stale: the shard was written again since it was annotated).
         let todo: Vec<(&odg_synth::shard::GraspRecord, &StoredAnnotation)> = shard
             .records
             .iter()
             .filter_map(|r| {
-                by_key
-                    .get(&grasp_key(&r.object_id, r.grasp_index, r.seed))
-                    .map(|a| (r, *a))
+                let found = annotations.iter().rev().find(|a| a.describes(r));
+                if found.is_none() {
+                    let key = grasp_key(&r.object_id, r.grasp_index, r.seed);
+                    if annotations.iter().any(|a| a.key() == key) {
+                        skipped.push(SkipReason {
+                            what: key,
+                            reason: "its annotation describes another grasp (the shard was \
+                                     written again since): run `annotate` again"
+                                .into(),
+                        });
+                    }
+                }
+                found.map(|a| (r, a))
             })
             .collect();
         unannotated += shard.records.len() - todo.len();

@@ -358,3 +358,83 @@ fn vlm_annotation_fills_the_schema_retries_and_resumes_without_losing_grasps() {
             .any(|i| i.contains("Déplacez"))
     }));
 }
+
+/// A shard written again with another grasp under a key that has an annotation (a transfer
+/// pair redone with changed demonstrations): that grasp is annotated again, the others are
+/// kept, and the dataset build uses the line that describes the grasp in the shard.
+#[test]
+fn a_grasp_replaced_under_its_key_is_annotated_again_and_built_from_its_new_line() {
+    let scale = tempfile::tempdir().unwrap();
+    let mut rs = records().clone();
+    write_scale(scale.path(), &rs);
+    let opts = AnnotateOptions::new(Annotator::Offline(OfflineAnnotator::default()));
+    let first = annotate_scale(scale.path(), pool(), hand(), &opts).unwrap();
+    let store = store_path(scale.path(), &scale.path().join("mug__000.parquet"));
+    let (stored, _) = read_annotations(&store).unwrap();
+    assert!(stored.len() >= 2, "{first:?}");
+    assert!(stored.iter().all(|a| a.grasp_digest.is_some()));
+    // The first annotated grasp takes the pose of one with other contacts (same key, another
+    // grasp).
+    let other = stored
+        .iter()
+        .find(|s| s.contact_text != stored[0].contact_text)
+        .expect("two fixture grasps with different contacts");
+    let (a, b) = (stored[0].grasp_index, other.grasp_index);
+    let pos = |i: u32| rs.iter().position(|r| r.grasp_index == i).unwrap();
+    let (ia, ib) = (pos(a), pos(b));
+    rs[ia].grasp = rs[ib].grasp;
+    write_scale(scale.path(), &rs);
+
+    let again = annotate_scale(scale.path(), pool(), hand(), &opts).unwrap();
+    assert_eq!(
+        (
+            again.annotated,
+            again.stale_replaced,
+            again.already_annotated
+        ),
+        (1, 1, first.annotated - 1),
+        "{again:?}"
+    );
+    let (stored, _) = read_annotations(&store).unwrap();
+    let new_line = stored.last().unwrap();
+    let of_b = stored.iter().find(|s| s.grasp_index == b).unwrap();
+    assert_eq!(new_line.grasp_index, a);
+    assert_eq!(
+        (&new_line.grasp_digest, &new_line.contact_text),
+        (&of_b.grasp_digest, &of_b.contact_text),
+        "the new line describes the moved grasp"
+    );
+    assert_ne!(new_line.contact_text, stored[0].contact_text);
+
+    let out = tempfile::tempdir().unwrap();
+    let build = build_dataset(
+        scale.path(),
+        out.path(),
+        pool(),
+        hand(),
+        &BuildOptions {
+            grasp_view_px: 16,
+            object_view_px: 16,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(build.manifest.stats.grasps, first.annotated);
+    let ds = Dataset::open(out.path()).unwrap();
+    let row = ds.rows.iter().find(|r| r.grasp_index == a).unwrap();
+    assert_eq!(row.contact_text, new_line.contact_text);
+
+    // Lines without a digest (written before digests existed) are trusted for their key.
+    let text = std::fs::read_to_string(&store).unwrap();
+    let legacy: String = text
+        .lines()
+        .map(|l| {
+            let mut v: serde_json::Value = serde_json::from_str(l).unwrap();
+            v.as_object_mut().unwrap().remove("grasp_digest");
+            format!("{v}\n")
+        })
+        .collect();
+    std::fs::write(&store, legacy).unwrap();
+    let legacy_run = annotate_scale(scale.path(), pool(), hand(), &opts).unwrap();
+    assert_eq!(legacy_run.annotated, 0, "{legacy_run:?}");
+}

@@ -112,6 +112,13 @@ pub fn run(args: Args) -> Result<()> {
             report.already_annotated,
             report.skipped.len()
         );
+        if report.stale_replaced > 0 {
+            println!(
+                "{} of them had a line for an earlier grasp under the same key (the shard was \
+                 written again): annotated again; the dataset build uses the new lines",
+                report.stale_replaced
+            );
+        }
     }
     Ok(())
 }
