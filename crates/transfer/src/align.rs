@@ -129,7 +129,7 @@ pub enum PairStatus {
     /// Not finished (or never started).
     Open,
     /// Finished with these demonstrations (or, for a report from before session 6 without a
-    /// digest, with some demonstrations: such a report is trusted).
+    /// digest, with as many demonstrations: such a report is trusted).
     Finished,
     /// Finished with other demonstrations: the pair is transferred again.
     Stale,
@@ -149,6 +149,8 @@ pub fn pair_status(
     let report: PairReport = serde_json::from_str(&text).map_err(|e| io_err(&path, e))?;
     Ok(match report.demo_digest {
         Some(d) if d != demo_digest(demos) => PairStatus::Stale,
+        // A report without a digest only says how many demonstrations it had.
+        None if report.demonstrations != demos.len() => PairStatus::Stale,
         _ => PairStatus::Finished,
     })
 }
@@ -500,4 +502,86 @@ pub fn read_align(out: &Path) -> Result<AlignSummary, TransferError> {
         pairs.push(serde_json::from_str(&text).map_err(|e| io_err(&p, e))?);
     }
     Ok(AlignSummary { manifest, pairs })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use odg_core::math::{Iso3, Vec3};
+
+    fn demos(n: usize) -> Vec<GraspAction> {
+        (0..n)
+            .map(|i| {
+                GraspAction::from_pose(
+                    &Iso3::new(Vec3::new(0.01 * i as f64, 0.0, 0.1), Vec3::zeros()),
+                    [0.1; 22],
+                )
+            })
+            .collect()
+    }
+
+    fn write_report(out: &Path, pair: &CategorySizePair, n: usize, digest: Option<String>) {
+        let report = PairReport {
+            category: pair.category.clone(),
+            size_class: pair.size_class.as_str().into(),
+            representative_id: pair.representative_id.clone(),
+            demonstrations: n,
+            targets: Vec::new(),
+            transfer_attempts: 0,
+            transfer_successes: 0,
+            chamfer_m: BTreeMap::new(),
+            deepsdf_final_loss: 0.0,
+            attempts: Vec::new(),
+            seconds: 0.0,
+            deepsdf_reused: false,
+            deepsdf_seconds: 0.0,
+            target_seconds: BTreeMap::new(),
+            demo_digest: digest,
+        };
+        std::fs::create_dir_all(out.join("pairs")).unwrap();
+        std::fs::write(
+            out.join("pairs").join(format!("{}.json", pair_stem(pair))),
+            serde_json::to_string(&report).unwrap(),
+        )
+        .unwrap();
+    }
+
+    /// A pair report is finished for the demonstrations it records: the digest when it has one,
+    /// else (a report from before session 6) the number of demonstrations.
+    #[test]
+    fn a_report_is_stale_when_its_digest_or_its_legacy_count_differs() {
+        let pool = odg_objects::ObjectPool::builtin();
+        let pair = pool.pairs()[0].clone();
+        let out = tempfile::tempdir().unwrap();
+        let (six, ten) = (demos(6), demos(10));
+        assert_eq!(
+            pair_status(out.path(), &pair, &six).unwrap(),
+            PairStatus::Open
+        );
+        write_report(out.path(), &pair, 6, Some(demo_digest(&six)));
+        assert_eq!(
+            pair_status(out.path(), &pair, &six).unwrap(),
+            PairStatus::Finished
+        );
+        assert_eq!(
+            pair_status(out.path(), &pair, &ten).unwrap(),
+            PairStatus::Stale
+        );
+        let mut moved = six.clone();
+        moved[2] = ten[9];
+        assert_eq!(
+            pair_status(out.path(), &pair, &moved).unwrap(),
+            PairStatus::Stale
+        );
+        // Without a digest: as many demonstrations are trusted, another number is not.
+        write_report(out.path(), &pair, 6, None);
+        assert_eq!(
+            pair_status(out.path(), &pair, &moved).unwrap(),
+            PairStatus::Finished
+        );
+        assert_eq!(
+            pair_status(out.path(), &pair, &ten).unwrap(),
+            PairStatus::Stale
+        );
+    }
 }
