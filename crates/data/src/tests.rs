@@ -36,6 +36,24 @@ pub(crate) fn write_scale(dir: &Path, records: &[GraspRecord]) {
     crate::fixtures::write_scale_shard(dir, records).unwrap();
 }
 
+/// Builds the dataset of `scale` into a fresh folder with views of `px` pixels.
+fn build_small(scale: &Path, px: u32) -> (tempfile::TempDir, crate::dataset::BuildReport) {
+    let out = tempfile::tempdir().unwrap();
+    let report = build_dataset(
+        scale,
+        out.path(),
+        pool(),
+        hand(),
+        &BuildOptions {
+            grasp_view_px: px,
+            object_view_px: px,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    (out, report)
+}
+
 fn records() -> &'static Vec<GraspRecord> {
     static R: OnceLock<Vec<GraspRecord>> = OnceLock::new();
     R.get_or_init(|| crate::fixtures::fixture_records(hand(), object(), 7))
@@ -185,19 +203,7 @@ fn offline_annotate_then_build_then_read_with_bad_inputs_skipped() {
     assert_eq!(again.annotated, 0);
     assert_eq!(again.already_annotated, rep.annotated);
 
-    let out = tempfile::tempdir().unwrap();
-    let build = build_dataset(
-        scale.path(),
-        out.path(),
-        pool(),
-        hand(),
-        &BuildOptions {
-            grasp_view_px: 32,
-            object_view_px: 32,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let (out, build) = build_small(scale.path(), 32);
     assert_eq!(build.manifest.stats.grasps, rep.annotated);
     // A foreign shard dropped into the dataset is skipped by the reader, never read.
     std::fs::copy(
@@ -249,19 +255,7 @@ fn offline_annotate_then_build_then_read_with_bad_inputs_skipped() {
     v["record"]["annotation"]["descriptions"][1] =
         v["record"]["annotation"]["descriptions"][0].clone();
     std::fs::write(&store, text.replacen(first, &v.to_string(), 1)).unwrap();
-    let out2 = tempfile::tempdir().unwrap();
-    let b2 = build_dataset(
-        scale.path(),
-        out2.path(),
-        pool(),
-        hand(),
-        &BuildOptions {
-            grasp_view_px: 16,
-            object_view_px: 16,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let (_out2, b2) = build_small(scale.path(), 16);
     assert_eq!(b2.manifest.stats.grasps, rep.annotated - 1);
     assert!(
         b2.manifest
@@ -406,19 +400,7 @@ fn a_grasp_replaced_under_its_key_is_annotated_again_and_built_from_its_new_line
     );
     assert_ne!(new_line.contact_text, stored[0].contact_text);
 
-    let out = tempfile::tempdir().unwrap();
-    let build = build_dataset(
-        scale.path(),
-        out.path(),
-        pool(),
-        hand(),
-        &BuildOptions {
-            grasp_view_px: 16,
-            object_view_px: 16,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let (out, build) = build_small(scale.path(), 16);
     assert_eq!(build.manifest.stats.grasps, first.annotated);
     let ds = Dataset::open(out.path()).unwrap();
     let row = ds.rows.iter().find(|r| r.grasp_index == a).unwrap();

@@ -311,12 +311,18 @@ mod tests {
         shard::write_object(dir, &records, &summary, || {}).unwrap();
     }
 
-    #[test]
-    fn empty_objects_are_filled_from_the_other_run_and_grasps_are_never_replaced() {
+    /// A frictionless run folder and a friction-cone one, both empty.
+    fn two_runs() -> (tempfile::TempDir, PathBuf, PathBuf) {
         let tmp = tempfile::tempdir().unwrap();
         let (main, other) = (tmp.path().join("main"), tmp.path().join("friction"));
         run_folder(&main, 0, 0.0);
         run_folder(&other, 0, 1.0);
+        (tmp, main, other)
+    }
+
+    #[test]
+    fn empty_objects_are_filled_from_the_other_run_and_grasps_are_never_replaced() {
+        let (_tmp, main, other) = two_runs();
         object(&main, "ball/009", 0);
         object(&main, "can/000", 3);
         object(&other, "ball/009", 2);
@@ -375,10 +381,7 @@ mod tests {
 
     #[test]
     fn a_merge_killed_after_its_log_entry_is_finished_by_the_rerun() {
-        let tmp = tempfile::tempdir().unwrap();
-        let (main, other) = (tmp.path().join("main"), tmp.path().join("friction"));
-        run_folder(&main, 0, 0.0);
-        run_folder(&other, 0, 1.0);
+        let (_tmp, main, other) = two_runs();
         object(&main, "ball/009", 0);
         object(&other, "ball/009", 2);
         merge_objects(&other, &main, None).unwrap();
