@@ -13,6 +13,7 @@
 //! - Joint order: the MJCF order of the hand's 22 finger joints.
 
 pub mod action;
+pub mod digest;
 pub mod error;
 pub mod grasp_file;
 pub mod math;

@@ -64,14 +64,7 @@ impl StoredAnnotation {
 /// FNV-1a (64 bit) over the bits of the grasp's 31 numbers, as 16 hex digits: what an
 /// annotation line is checked against.
 pub fn grasp_digest(record: &GraspRecord) -> String {
-    let mut h: u64 = 0xcbf29ce484222325;
-    for v in &record.grasp {
-        for b in v.to_bits().to_le_bytes() {
-            h ^= b as u64;
-            h = h.wrapping_mul(0x100000001b3);
-        }
-    }
-    format!("{h:016x}")
+    format!("{:016x}", odg_core::digest::fnv1a_f64(record.grasp))
 }
 
 /// Which annotator to run.

@@ -111,16 +111,23 @@ fn write_atomic(path: &Path, text: &str) -> Result<(), TransferError> {
 /// A fingerprint of demonstrations (FNV-1a over the bits of their actions): a rerun whose
 /// demonstrations differ from a finished pair's, even in number only, transfers again.
 pub fn demo_digest(demos: &[GraspAction]) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for a in demos {
-        for v in a.to_vec() {
-            for b in v.to_bits().to_le_bytes() {
-                h ^= u64::from(b);
-                h = h.wrapping_mul(0x0000_0100_0000_01b3);
-            }
-        }
-    }
+    let h = odg_core::digest::fnv1a_f64(demos.iter().flat_map(|a| a.to_vec()));
     format!("{h:016x}/{}", demos.len())
+}
+
+/// Whether a file recording `recorded_digest` (absent in files from before session 6) and
+/// `recorded_count` demonstrations was made from `demos` (digest `digest`): by the digest
+/// when it has one, else by the number.
+fn same_demonstrations(
+    recorded_digest: Option<&str>,
+    recorded_count: usize,
+    digest: &str,
+    count: usize,
+) -> bool {
+    match recorded_digest {
+        Some(d) => d == digest,
+        None => recorded_count == count,
+    }
 }
 
 /// What `out` holds of `pair`.
@@ -147,11 +154,16 @@ pub fn pair_status(
     }
     let text = std::fs::read_to_string(&path).map_err(|e| io_err(&path, e))?;
     let report: PairReport = serde_json::from_str(&text).map_err(|e| io_err(&path, e))?;
-    Ok(match report.demo_digest {
-        Some(d) if d != demo_digest(demos) => PairStatus::Stale,
-        // A report without a digest only says how many demonstrations it had.
-        None if report.demonstrations != demos.len() => PairStatus::Stale,
-        _ => PairStatus::Finished,
+    let same = same_demonstrations(
+        report.demo_digest.as_deref(),
+        report.demonstrations,
+        &demo_digest(demos),
+        demos.len(),
+    );
+    Ok(if same {
+        PairStatus::Finished
+    } else {
+        PairStatus::Stale
     })
 }
 
@@ -410,10 +422,12 @@ fn read_target_done(
     }
     let text = std::fs::read_to_string(path).map_err(|e| io_err(path, e))?;
     let done: TargetDone = serde_json::from_str(&text).map_err(|e| io_err(path, e))?;
-    let same_demos = match &done.demo_digest {
-        Some(d) => d == digest,
-        None => done.demonstrations == demonstrations,
-    };
+    let same_demos = same_demonstrations(
+        done.demo_digest.as_deref(),
+        done.demonstrations,
+        digest,
+        demonstrations,
+    );
     Ok((done.target_id == target && done.seed == seed && same_demos).then_some(done))
 }
 
