@@ -13,8 +13,8 @@
 //! from its source's is unfinished; a rerun copies it again.
 
 use crate::error::SynthError;
-use crate::run::RunManifest;
-use crate::shard::{self, ObjectSummary};
+use crate::run::{RunManifest, read_manifest};
+use crate::shard::{self, ObjectSummary, write_atomically};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -84,33 +84,6 @@ pub struct MergeReport {
     pub merged: Vec<(String, usize)>,
     /// Objects merged by an earlier invocation (left as they are).
     pub already_merged: Vec<String>,
-}
-
-fn read_manifest(dir: &Path) -> Result<RunManifest, SynthError> {
-    let path = dir.join("run.json");
-    let err = |reason: String| SynthError::Shard {
-        path: path.display().to_string(),
-        reason,
-    };
-    let text = std::fs::read_to_string(&path).map_err(|e| {
-        err(format!(
-            "{e} (is {} a `synth` output folder?)",
-            dir.display()
-        ))
-    })?;
-    serde_json::from_str(&text).map_err(|e| err(format!("not a run manifest: {e}")))
-}
-
-fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), SynthError> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".part");
-    let tmp = PathBuf::from(tmp);
-    let err = |p: &Path, e: std::io::Error| SynthError::Shard {
-        path: p.display().to_string(),
-        reason: e.to_string(),
-    };
-    std::fs::write(&tmp, bytes).map_err(|e| err(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| err(path, e))
 }
 
 fn read_bytes(path: &Path) -> Result<Vec<u8>, SynthError> {

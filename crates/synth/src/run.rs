@@ -74,6 +74,22 @@ fn manifest_path(dir: &Path) -> PathBuf {
     dir.join("run.json")
 }
 
+/// The `run.json` of the run folder `dir`.
+pub(crate) fn read_manifest(dir: &Path) -> Result<RunManifest, SynthError> {
+    let path = manifest_path(dir);
+    let err = |reason: String| SynthError::Shard {
+        path: path.display().to_string(),
+        reason,
+    };
+    let text = std::fs::read_to_string(&path).map_err(|e| {
+        err(format!(
+            "{e} (is {} a `synth` output folder?)",
+            dir.display()
+        ))
+    })?;
+    serde_json::from_str(&text).map_err(|e| err(format!("not a run manifest: {e}")))
+}
+
 fn check_or_write_manifest(dir: &Path, manifest: &RunManifest) -> Result<(), SynthError> {
     let path = manifest_path(dir);
     let err = |reason: String| SynthError::Shard {
@@ -81,9 +97,7 @@ fn check_or_write_manifest(dir: &Path, manifest: &RunManifest) -> Result<(), Syn
         reason,
     };
     if path.exists() {
-        let text = std::fs::read_to_string(&path).map_err(|e| err(e.to_string()))?;
-        let old: RunManifest =
-            serde_json::from_str(&text).map_err(|e| err(format!("not a run manifest: {e}")))?;
+        let old = read_manifest(dir)?;
         if &old != manifest {
             return Err(err(format!(
                 "this folder holds a run with seed {}, {} grasps per object and its own config; rerun with the same settings to resume, or use another --out",
@@ -92,13 +106,8 @@ fn check_or_write_manifest(dir: &Path, manifest: &RunManifest) -> Result<(), Syn
         }
         return Ok(());
     }
-    let tmp = dir.join("run.json.part");
-    std::fs::write(
-        &tmp,
-        serde_json::to_string_pretty(manifest).expect("manifest serialises"),
-    )
-    .map_err(|e| err(e.to_string()))?;
-    std::fs::rename(&tmp, &path).map_err(|e| err(e.to_string()))
+    let text = serde_json::to_string_pretty(manifest).expect("manifest serialises");
+    shard::write_atomically(&path, text.as_bytes())
 }
 
 /// Synthesises `ids` into `out_dir` (created if absent). `load` returns an object's mesh and

@@ -213,16 +213,20 @@ pub fn write_object(
         reason: e.to_string(),
     })?;
     before_summary();
-    let tmp = part_path(&summary_path);
     let text = serde_json::to_string_pretty(summary).expect("summary serialises (plain data)");
-    std::fs::write(&tmp, text).map_err(|e| SynthError::Shard {
-        path: tmp.display().to_string(),
+    write_atomically(&summary_path, text.as_bytes())
+}
+
+/// Writes `bytes` to `path` through `<path>.part` and a rename, so that `path` is either
+/// absent, the old file or the whole new one.
+pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), SynthError> {
+    let tmp = part_path(path);
+    let err = |p: &Path, e: std::io::Error| SynthError::Shard {
+        path: p.display().to_string(),
         reason: e.to_string(),
-    })?;
-    std::fs::rename(&tmp, &summary_path).map_err(|e| SynthError::Shard {
-        path: summary_path.display().to_string(),
-        reason: e.to_string(),
-    })
+    };
+    std::fs::write(&tmp, bytes).map_err(|e| err(&tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| err(path, e))
 }
 
 /// Reads an object summary.
