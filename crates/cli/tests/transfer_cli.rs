@@ -363,3 +363,93 @@ fn demos_then_transfer_writes_align_shards_and_resumes() {
     assert_eq!(changed["transfer_attempts"], 1);
     assert_ne!(changed["demo_digest"], again["demo_digest"]);
 }
+
+#[test]
+fn a_demos_run_killed_mid_pair_resumes_from_its_checkpoint_and_ends_as_one_unkilled_run() {
+    let dir = tempfile::tempdir().unwrap();
+    // Rounds of 10 short candidates (few iterations): what is compared is the bookkeeping.
+    let synth_cfg = dir.path().join("synth.json");
+    std::fs::write(
+        &synth_cfg,
+        r#"{"max_candidates_per_grasp": 1, "batch_size": 4, "optimizer": {"iterations": 60}}"#,
+    )
+    .unwrap();
+    let demos_run = |out: &std::path::Path| {
+        let mut c = bin();
+        c.args(["transfer", "demos", "--out"])
+            .arg(out)
+            .args([
+                "--pairs",
+                "can/small",
+                "--per-pair",
+                "10",
+                "--max-rounds",
+                "6",
+            ])
+            .args([
+                "--extra-rounds-when-empty",
+                "0",
+                "--checkpoint-every-rounds",
+                "1",
+            ])
+            .arg("--synth-config")
+            .arg(&synth_cfg);
+        c
+    };
+    let straight = dir.path().join("straight");
+    let o = demos_run(&straight).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+
+    // Killed (SIGKILL) once a checkpoint after round 2 is on disk.
+    let killed = dir.path().join("killed");
+    let yield_path = killed.join("can__small.yield.json");
+    let mut child = demos_run(&killed)
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let checkpoint = loop {
+        let y: Option<serde_json::Value> = std::fs::read_to_string(&yield_path)
+            .ok()
+            .and_then(|t| serde_json::from_str(&t).ok());
+        if let Some(y) = y.filter(|y| y["rounds"].as_u64() >= Some(2)) {
+            break y;
+        }
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the run ended before a checkpoint after round 2 was seen"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    };
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert_eq!(checkpoint["in_progress"], true, "{checkpoint}");
+    let at = checkpoint["rounds"].as_u64().unwrap();
+    assert!(at < 6, "killed after the last round: {checkpoint}");
+
+    // The rerun resumes from the checkpoint (or one written after it, before the kill landed).
+    let o = demos_run(&killed).output().unwrap();
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        said.contains("resumed from the checkpoint at round"),
+        "{said}"
+    );
+    let read = |p: std::path::PathBuf| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+    };
+    let mut resumed = read(yield_path.clone());
+    let mut unkilled = read(straight.join("can__small.yield.json"));
+    assert_eq!(resumed["in_progress"], false);
+    assert!(resumed["runs"].as_u64() >= Some(2), "{resumed}");
+    for y in [&mut resumed, &mut unkilled] {
+        let y = y.as_object_mut().unwrap();
+        y.remove("seconds");
+        y.remove("runs");
+    }
+    assert_eq!(resumed, unkilled);
+    assert_eq!(resumed["candidates"], 60);
+    assert_eq!(
+        read(killed.join("can__small.json")),
+        read(straight.join("can__small.json"))
+    );
+}

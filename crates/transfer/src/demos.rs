@@ -332,9 +332,13 @@ pub struct DemoYield {
     /// written before session 6).
     #[serde(default)]
     pub force_closure_values: Vec<f64>,
-    /// Runs that wrote this pair (1, plus one per continuation).
+    /// Runs that wrote this pair (1, plus one per continuation or resume after a kill).
     #[serde(default = "one")]
     pub runs: usize,
+    /// Written at a round's end while the run went on (a checkpoint): a rerun with the same
+    /// settings resumes from it; false once the run has ended.
+    #[serde(default)]
+    pub in_progress: bool,
 }
 
 fn one() -> usize {
@@ -509,7 +513,8 @@ pub fn aimed_candidate<K: Kinematics>(
 /// success under both MuJoCo protocols. Rounds of `per_pair × max_candidates_per_grasp`
 /// candidates run until `per_pair` are kept, for at most `max_rounds` rounds, plus
 /// `extra_rounds_when_empty` when none was kept. With `earlier`, the run continues an earlier
-/// one of the same settings from its end (see [`DemoProgress`]). Deterministic in `seed`; the
+/// one of the same settings from its end (see [`DemoProgress`]). `on_round` sees the state at
+/// each round's end ([`DemoRound`]); its error ends the run. Deterministic in `seed`; the
 /// output does not depend on the thread count.
 pub fn curate_demos<K: Kinematics>(
     hand: &SynthHand<K>,
@@ -519,6 +524,7 @@ pub fn curate_demos<K: Kinematics>(
     synth: &SynthConfig,
     seed: u64,
     earlier: Option<&DemoProgress>,
+    on_round: &mut dyn FnMut(&DemoRound<'_>) -> Result<(), TransferError>,
 ) -> Result<CuratedDemos, TransferError> {
     let use_points = use_part_points(object, use_parts);
     if use_points.len() >= 8
@@ -546,6 +552,22 @@ pub fn curate_demos<K: Kinematics>(
     let mut rounds = start.rounds;
     let mut force_closures = start.force_closures;
     let known_before = force_closures.len();
+    // The state at a round's end, for `on_round` and the result.
+    macro_rules! state {
+        () => {
+            DemoRound {
+                rounds,
+                kept: kept_before + records.len(),
+                records: &records,
+                funnel: &funnel,
+                force_closures: &force_closures,
+                known_before,
+                continued: earlier.is_some(),
+                approach_sites: sites.len(),
+                config,
+            }
+        };
+    }
     while budget_left(config, kept_before + records.len(), rounds) {
         rounds += 1;
         let round_end = rounds * per_round;
@@ -670,24 +692,55 @@ pub fn curate_demos<K: Kinematics>(
                 ));
             }
         }
+        on_round(&state!())?;
     }
-    // Quartiles over every known value; an earlier run without recorded values keeps its
-    // quartiles when nothing new was added.
-    if force_closures.len() > known_before || earlier.is_none() {
-        let mut sorted = force_closures.clone();
-        sorted.sort_by(f64::total_cmp);
-        if !sorted.is_empty() {
-            let at = |q: f64| sorted[((sorted.len() - 1) as f64 * q).round() as usize];
-            funnel.force_closure_quartiles = [at(0.25), at(0.5), at(0.75)];
+    Ok(state!().snapshot())
+}
+
+/// A curation's state at the end of one of its rounds: what [`curate_demos`] would return had
+/// its budget ended there. Given to its `on_round` callback, for progress and checkpoints (a
+/// checkpoint's [`CuratedDemos`], written as a pair's files, continues like a finished run).
+pub struct DemoRound<'a> {
+    /// Rounds run, the earlier run's included.
+    pub rounds: usize,
+    /// Demonstrations kept, the earlier run's included.
+    pub kept: usize,
+    records: &'a [GraspRecord],
+    funnel: &'a DemoFunnel,
+    force_closures: &'a [f64],
+    known_before: usize,
+    continued: bool,
+    approach_sites: usize,
+    config: &'a DemoConfig,
+}
+
+impl DemoRound<'_> {
+    /// Candidates over the whole run.
+    pub fn candidates(&self) -> usize {
+        self.funnel.candidates
+    }
+
+    /// The result so far.
+    pub fn snapshot(&self) -> CuratedDemos {
+        let mut funnel = *self.funnel;
+        // Quartiles over every known value; an earlier run without recorded values keeps its
+        // quartiles when nothing new was added.
+        if self.force_closures.len() > self.known_before || !self.continued {
+            let mut sorted = self.force_closures.to_vec();
+            sorted.sort_by(f64::total_cmp);
+            if !sorted.is_empty() {
+                let at = |q: f64| sorted[((sorted.len() - 1) as f64 * q).round() as usize];
+                funnel.force_closure_quartiles = [at(0.25), at(0.5), at(0.75)];
+            }
+        }
+        CuratedDemos {
+            force_closures: self.force_closures.to_vec(),
+            candidates: funnel.candidates,
+            rounds: self.rounds,
+            approach_sites: self.approach_sites,
+            no_demo_reason: funnel.no_demo_reason(self.config),
+            funnel,
+            records: self.records.to_vec(),
         }
     }
-    Ok(CuratedDemos {
-        force_closures,
-        candidates: funnel.candidates,
-        rounds,
-        approach_sites: sites.len(),
-        no_demo_reason: funnel.no_demo_reason(config),
-        funnel,
-        records,
-    })
 }

@@ -2,6 +2,7 @@
 
 use crate::deepsdf::chamfer_distance_m;
 use crate::demos::{DemoConfig, DemoInit, DemoProgress, curate_demos, share_on};
+use crate::error::TransferError;
 use crate::pipeline::{TransferConfig, fit_pair, prepare, transfer_one};
 use crate::track::project_to_surface;
 use odg_objects::{ObjectPool, Split};
@@ -118,6 +119,7 @@ fn a_curated_demo_transfers_to_another_instance_of_its_pair() {
         &SynthConfig::default(),
         0,
         None,
+        &mut |_| Ok(()),
     )
     .unwrap();
     println!(
@@ -328,8 +330,45 @@ fn a_continued_demo_run_ends_where_one_run_with_the_larger_budget_ends() {
         extra_rounds_when_empty: 0,
         ..Default::default()
     };
-    let straight = curate_demos(&hand, &mut source, &parts, &config(2), &synth, 7, None).unwrap();
-    let first = curate_demos(&hand, &mut source, &parts, &config(1), &synth, 7, None).unwrap();
+    // The straight run's state after its first round is what a checkpoint writes.
+    let mut checkpoint = None;
+    let straight = curate_demos(
+        &hand,
+        &mut source,
+        &parts,
+        &config(2),
+        &synth,
+        7,
+        None,
+        &mut |round| {
+            if round.rounds == 1 {
+                checkpoint = Some(round.snapshot());
+            }
+            Ok(())
+        },
+    )
+    .unwrap();
+    let first = curate_demos(
+        &hand,
+        &mut source,
+        &parts,
+        &config(1),
+        &synth,
+        7,
+        None,
+        &mut |_| Ok(()),
+    )
+    .unwrap();
+    // A checkpoint after round 1 is the result of a run with a budget of 1 round (so a rerun
+    // resumes from it as from that run, which is continued below).
+    let checkpoint = checkpoint.expect("the straight run reports its first round");
+    assert_eq!(checkpoint.rounds, first.rounds);
+    assert_eq!(checkpoint.funnel, first.funnel);
+    assert_eq!(checkpoint.force_closures, first.force_closures);
+    assert_eq!(checkpoint.no_demo_reason, first.no_demo_reason);
+    let grasps =
+        |r: &[odg_synth::shard::GraspRecord]| r.iter().map(|g| g.grasp).collect::<Vec<_>>();
+    assert_eq!(grasps(&checkpoint.records), grasps(&first.records));
     let progress = DemoProgress {
         kept: first.records.len(),
         rounds: first.rounds,
@@ -344,6 +383,7 @@ fn a_continued_demo_run_ends_where_one_run_with_the_larger_budget_ends() {
         &synth,
         7,
         Some(&progress),
+        &mut |_| Ok(()),
     )
     .unwrap();
     assert_eq!(first.candidates, 6.min(straight.candidates));
@@ -352,8 +392,6 @@ fn a_continued_demo_run_ends_where_one_run_with_the_larger_budget_ends() {
     assert_eq!(rest.funnel, straight.funnel);
     assert_eq!(rest.force_closures, straight.force_closures);
     assert_eq!(rest.force_closures.len(), straight.candidates);
-    let grasps =
-        |r: &[odg_synth::shard::GraspRecord]| r.iter().map(|g| g.grasp).collect::<Vec<_>>();
     let mut joined = grasps(&first.records);
     joined.extend(grasps(&rest.records));
     assert_eq!(joined, grasps(&straight.records));
@@ -366,8 +404,30 @@ fn a_continued_demo_run_ends_where_one_run_with_the_larger_budget_ends() {
         &synth,
         7,
         Some(&progress),
+        &mut |_| Ok(()),
     )
     .unwrap();
     assert_eq!(again.candidates, first.candidates);
     assert!(again.records.is_empty());
+    // An error of the round callback (a checkpoint that could not be written) ends the run.
+    let failed = curate_demos(
+        &hand,
+        &mut source,
+        &parts,
+        &config(2),
+        &synth,
+        7,
+        None,
+        &mut |_| {
+            Err(TransferError::Io {
+                path: "pair.yield.json".into(),
+                reason: "disk full".into(),
+            })
+        },
+    );
+    assert!(
+        matches!(&failed, Err(TransferError::Io { reason, .. }) if reason == "disk full"),
+        "{:?}",
+        failed.map(|c| c.rounds)
+    );
 }

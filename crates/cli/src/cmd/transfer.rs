@@ -6,9 +6,9 @@ use anyhow::{Context, Result, bail};
 use clap::Subcommand;
 use odg_objects::{CategorySizePair, ObjectPool};
 use odg_transfer::align::{PairStatus, pair_status, pair_stem, run_pair, write_manifest};
+use odg_transfer::demo_files::{PairFiles, finish_interrupted_write};
 use odg_transfer::demos::{
-    DEMO_FORMAT, DemoConfig, DemoFile, DemoInit, DemoPose, DemoYield, Demonstration, budget_left,
-    curate_demos, demo_target_parts, read_demo_file,
+    DemoConfig, DemoInit, DemoYield, budget_left, curate_demos, demo_target_parts, read_demo_file,
 };
 use odg_transfer::{TransferConfig, prepare};
 use std::collections::BTreeMap;
@@ -95,6 +95,10 @@ struct DemosArgs {
     /// {"force_closure_friction": 1.0}}` uses the friction-cone E_fc (docs/SYNTH.md).
     #[arg(long)]
     synth_config: Option<PathBuf>,
+    /// Write the pair's files every this many rounds while it runs (a checkpoint: a kill
+    /// loses at most these rounds, and the rerun resumes from the checkpoint).
+    #[arg(long, default_value_t = 20)]
+    checkpoint_every_rounds: usize,
     #[arg(long, default_value_t = 0)]
     seed: u64,
 }
@@ -163,6 +167,21 @@ pub fn run(args: Args) -> Result<()> {
     let mut by_object: BTreeMap<String, Vec<odg_core::GraspAction>> = BTreeMap::new();
     for f in &files {
         let file = read_demo_file(f, &model)?;
+        // A built-in pair whose run is still going on, or was killed, has a checkpoint.
+        let checkpoint = std::fs::read_to_string(f.with_extension("yield.json"))
+            .ok()
+            .and_then(|t| serde_json::from_str::<DemoYield>(&t).ok())
+            .filter(|y| y.in_progress);
+        if let Some(y) = checkpoint {
+            println!(
+                "{}: a checkpoint of a `transfer demos` run not finished ({} of {} after {} \
+                 rounds); its demonstrations so far are transferred",
+                f.display(),
+                y.kept,
+                y.wanted,
+                y.rounds
+            );
+        }
         if file.demonstrations.is_empty() {
             // A built-in demonstration file says in its yield why its pair kept none.
             let why = std::fs::read_to_string(f.with_extension("yield.json"))
@@ -290,6 +309,9 @@ fn run_demos(args: DemosArgs) -> Result<()> {
         let stem = pair_stem(&pair);
         let path = args.out.join(format!("{stem}.json"));
         let yield_path = args.out.join(format!("{stem}.yield.json"));
+        if finish_interrupted_write(&path, &yield_path)? {
+            println!("{stem}: completed the write a kill interrupted");
+        }
         // A pair written earlier is skipped, or continued when this run's round budget is
         // larger and it kept fewer than wanted (the same settings otherwise).
         let earlier = if path.exists() {
@@ -316,16 +338,26 @@ fn run_demos(args: DemosArgs) -> Result<()> {
             }
             if !budget_left(&config, earlier.kept, earlier.rounds) {
                 println!(
-                    "{stem}: written earlier ({} of {} in {} rounds), skipped",
-                    earlier.kept, earlier.wanted, earlier.rounds
+                    "{stem}: written earlier ({} of {} in {} rounds{}), skipped",
+                    earlier.kept,
+                    earlier.wanted,
+                    earlier.rounds,
+                    if earlier.in_progress {
+                        format!(
+                            "; a checkpoint of a run with --max-rounds {}",
+                            earlier.config.max_rounds
+                        )
+                    } else {
+                        String::new()
+                    }
                 );
                 continue;
             }
             let file = read_demo_file(&path, &hand.kinematics)?;
             if file.demonstrations.len() != earlier.kept {
                 bail!(
-                    "{} holds {} demonstrations, its yield file {} says {}: the earlier run \
-                     was interrupted while writing them; remove both to redo the pair",
+                    "{} holds {} demonstrations, its yield file {} says {}: the two files \
+                     disagree (changed by hand?); remove both to redo the pair",
                     path.display(),
                     file.demonstrations.len(),
                     yield_path.display(),
@@ -347,6 +379,22 @@ fn run_demos(args: DemosArgs) -> Result<()> {
             }
         };
         let progress = earlier.as_ref().map(|(y, _)| y.progress());
+        let earlier_files = earlier
+            .as_ref()
+            .map(|(y, f)| (y, f.demonstrations.as_slice()));
+        let pair_files = PairFiles {
+            path: &path,
+            yield_path: &yield_path,
+            pair: &stem,
+            representative_id: &pair.representative_id,
+            use_parts: &use_parts,
+            config: &config,
+            synth: &synth_json,
+            seed: args.seed,
+            earlier: earlier_files,
+        };
+        let bar = round_bar(&stem, &config);
+        let mut since_checkpoint = 0usize;
         let c = curate_demos(
             &hand,
             &mut object,
@@ -355,53 +403,31 @@ fn run_demos(args: DemosArgs) -> Result<()> {
             &synth,
             args.seed,
             progress.as_ref(),
+            &mut |round| {
+                bar.set_length(bar.length().unwrap_or(0).max(round.rounds as u64));
+                bar.set_position(round.rounds as u64);
+                bar.set_message(format!(
+                    "{} of {} kept, {} candidates",
+                    round.kept,
+                    config.per_pair,
+                    round.candidates()
+                ));
+                since_checkpoint += 1;
+                // A kill loses at most `checkpoint_every_rounds` rounds; the last round is
+                // written as the result below.
+                if since_checkpoint >= args.checkpoint_every_rounds.max(1)
+                    && budget_left(&config, round.kept, round.rounds)
+                {
+                    since_checkpoint = 0;
+                    let seconds = started.elapsed().as_secs_f64();
+                    pair_files.write(&round.snapshot(), seconds, true)?;
+                }
+                Ok(())
+            },
         )?;
-        let mut demonstrations = earlier
-            .as_ref()
-            .map(|(_, f)| f.demonstrations.clone())
-            .unwrap_or_default();
-        demonstrations.extend(c.records.iter().map(|r| Demonstration {
-            object_id: r.object_id.clone(),
-            pose: DemoPose::Action(r.grasp.to_vec()),
-            instructions: vec![],
-            provenance: "curated-synthetic".into(),
-        }));
-        let file = DemoFile {
-            format: DEMO_FORMAT.into(),
-            demonstrations,
-        };
+        bar.finish_and_clear();
         let seconds = started.elapsed().as_secs_f64();
-        // How the pair's candidates fared at each filter, and why none was kept if so.
-        let yielded = DemoYield {
-            pair: stem.clone(),
-            representative_id: pair.representative_id.clone(),
-            kept: file.demonstrations.len(),
-            wanted: args.per_pair,
-            candidates: c.candidates,
-            rounds: c.rounds,
-            use_parts,
-            config,
-            synth_config: synth_json.clone(),
-            approach_sites: c.approach_sites,
-            funnel: c.funnel,
-            no_demo_reason: c.no_demo_reason.clone(),
-            seed: args.seed,
-            seconds: seconds + earlier.as_ref().map_or(0.0, |(y, _)| y.seconds),
-            force_closure_values: c.force_closures.clone(),
-            runs: 1 + earlier.as_ref().map_or(0, |(y, _)| y.runs),
-        };
-        // Both files are written in full first, then renamed (yield first): a kill between
-        // the renames is detected by the count check above.
-        let write_part = |target: &std::path::Path, text: String| -> Result<PathBuf> {
-            let tmp = PathBuf::from(format!("{}.part", target.display()));
-            std::fs::write(&tmp, text).with_context(|| format!("writing {}", tmp.display()))?;
-            Ok(tmp)
-        };
-        let yield_tmp = write_part(&yield_path, serde_json::to_string_pretty(&yielded)?)?;
-        let file_tmp = write_part(&path, serde_json::to_string_pretty(&file)?)?;
-        std::fs::rename(&yield_tmp, &yield_path)
-            .with_context(|| format!("writing {}", yield_path.display()))?;
-        std::fs::rename(&file_tmp, &path).with_context(|| format!("writing {}", path.display()))?;
+        let yielded = pair_files.write(&c, seconds, false)?;
         println!(
             "{stem}: {} of {} curated demonstrations on {} from {} candidates in {} rounds, {seconds:.0} s{}{}",
             yielded.kept,
@@ -409,10 +435,14 @@ fn run_demos(args: DemosArgs) -> Result<()> {
             pair.representative_id,
             c.candidates,
             c.rounds,
-            if earlier.is_some() {
-                format!(" (continued: {} new)", c.records.len())
-            } else {
-                String::new()
+            match &earlier {
+                Some((y, _)) if y.in_progress => format!(
+                    " (resumed from the checkpoint at round {}: {} new)",
+                    y.rounds,
+                    c.records.len()
+                ),
+                Some(_) => format!(" (continued: {} new)", c.records.len()),
+                None => String::new(),
             },
             c.no_demo_reason
                 .as_ref()
@@ -421,4 +451,16 @@ fn run_demos(args: DemosArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// The progress bar of one pair's rounds (drawn on stderr when it is a terminal).
+fn round_bar(stem: &str, config: &DemoConfig) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(config.max_rounds as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(&format!(
+            "{stem} {{bar:30}} {{pos}}/{{len}} rounds  {{elapsed_precise}}  {{msg}}"
+        ))
+        .expect("template is valid"),
+    );
+    bar
 }
