@@ -208,21 +208,35 @@ pub fn run(args: Args) -> Result<()> {
     }
     let wanted = select_pairs(&pool, &args.pairs)?;
     std::fs::create_dir_all(&out).with_context(|| format!("creating --out {}", out.display()))?;
+    let pair_of = |object: &String| wanted.iter().find(|p| p.instance_ids.contains(object));
+    let bar = indicatif::ProgressBar::new(
+        by_object.keys().filter(|o| pair_of(o).is_some()).count() as u64,
+    );
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{bar:30} {pos}/{len} pairs  {elapsed_precise}  {msg}",
+        )
+        .expect("template is valid"),
+    );
+    // Lines go to stdout between the bar's redraws (the bar is drawn on a terminal only).
+    let say = |line: String| bar.suspend(|| println!("{line}"));
     for (object, demos) in &by_object {
-        let Some(pair) = wanted.iter().find(|p| p.instance_ids.contains(object)) else {
+        let Some(pair) = pair_of(object) else {
             continue;
         };
         let mut pair = pair.clone();
         pair.representative_id = object.clone();
+        bar.set_message(pair_stem(&pair));
         match pair_status(&out, &pair, demos)? {
             PairStatus::Finished => {
-                println!("{}: finished earlier, skipped", pair_stem(&pair));
+                say(format!("{}: finished earlier, skipped", pair_stem(&pair)));
+                bar.inc(1);
                 continue;
             }
-            PairStatus::Stale => println!(
+            PairStatus::Stale => say(format!(
                 "{}: finished earlier with other demonstrations; transferring again",
                 pair_stem(&pair)
-            ),
+            )),
             PairStatus::Open => {}
         }
         let r = run_pair(
@@ -239,7 +253,7 @@ pub fn run(args: Args) -> Result<()> {
         // After every pair, so a long run's totals are readable while it goes on.
         write_manifest(&out, &config)?;
         let worst = r.chamfer_m.values().fold(0.0f64, |m, v| m.max(*v));
-        println!(
+        say(format!(
             "{}: {} demos → {} targets, {}/{} transfers kept, DeepSDF Chamfer ≤ {:.2} mm ({}), {:.0} s",
             pair_stem(&pair),
             r.demonstrations,
@@ -253,8 +267,10 @@ pub fn run(args: Args) -> Result<()> {
                 "trained"
             },
             r.seconds
-        );
+        ));
+        bar.inc(1);
     }
+    bar.finish_and_clear();
     let m = write_manifest(&out, &config)?;
     println!(
         "align: {} pairs, {} demonstrations, {} transfer attempts, {} kept (ratio {:.3})",
