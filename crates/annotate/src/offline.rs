@@ -94,7 +94,9 @@ struct Digest {
     target_part: String,
 }
 
-fn fnv1a(s: &str) -> u64 {
+/// FNV-1a 64 of `s`'s bytes (the same function as `odg_core::digest::fnv1a_bytes`; this
+/// crate does not depend on odg-core).
+pub(crate) fn fnv1a(s: &str) -> u64 {
     let mut h: u64 = 0xcbf29ce484222325;
     for b in s.bytes() {
         h ^= b as u64;

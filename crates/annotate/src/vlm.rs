@@ -366,9 +366,7 @@ impl VlmClient {
         body: &serde_json::Value,
         validate: impl Fn(&str) -> Result<T, String>,
     ) -> Result<(T, u32, Vec<AttemptFailure>), VlmFailure> {
-        let mut rng = ChaCha8Rng::seed_from_u64(key.bytes().fold(0xcbf29ce484222325u64, |h, b| {
-            (h ^ b as u64).wrapping_mul(0x100000001b3)
-        }));
+        let mut rng = ChaCha8Rng::seed_from_u64(crate::offline::fnv1a(key));
         let mut failures = Vec::new();
         for attempt in 1..=self.config.max_attempts {
             let failure = match self.attempt(body) {

@@ -121,12 +121,7 @@ pub struct SampleRecord {
 }
 
 fn fnv1a(s: &str) -> u64 {
-    let mut h: u64 = 0xcbf29ce484222325;
-    for b in s.bytes() {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x100000001b3);
-    }
-    h
+    odg_core::digest::fnv1a_bytes(s.as_bytes())
 }
 
 /// Reads `DIR/results.jsonl`; a broken last line (a kill mid-write) is dropped.

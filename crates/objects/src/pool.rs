@@ -188,12 +188,7 @@ impl ProceduralShape {
 }
 
 fn fnv1a(s: &str) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in s.bytes() {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x100_0000_01b3);
-    }
-    h
+    odg_core::digest::fnv1a_bytes(s.as_bytes())
 }
 
 fn splitmix(mut x: u64) -> u64 {

@@ -162,11 +162,7 @@ pub struct Candidate {
 /// The seed of candidate `index` of object `object_id` under run seed `seed` (FNV-1a of the
 /// id mixed with SplitMix64), so streams differ per object and candidate.
 pub fn candidate_stream_seed(seed: u64, object_id: &str, index: usize) -> u64 {
-    let mut h: u64 = 0xcbf29ce484222325;
-    for b in object_id.bytes() {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x100000001b3);
-    }
+    let h = odg_core::digest::fnv1a_bytes(object_id.as_bytes());
     let mut z = seed ^ h.rotate_left(17) ^ (index as u64).wrapping_mul(0x9E3779B97F4A7C15);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
