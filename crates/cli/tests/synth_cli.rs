@@ -230,6 +230,15 @@ fn a_killed_run_resumes_without_duplicates_or_truncated_shards() {
         objects.len(),
         "{names:?}"
     );
+    // Every row of a synthesis shard says its source is OpenDex-Scale.
+    for n in names.iter().filter(|n| n.ends_with(".parquet")) {
+        let rows = odg_synth::shard::read_parquet(&dir.join(n)).unwrap();
+        assert!(
+            rows.iter()
+                .all(|r| r.source == Some(odg_synth::shard::GraspSource::Scale)),
+            "{n}"
+        );
+    }
     // The report re-reads every shard: a truncated shard or a row-count mismatch fails it.
     let o = synth(&["report", "--out", out]);
     assert!(

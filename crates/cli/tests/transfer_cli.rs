@@ -268,6 +268,23 @@ fn demos_then_transfer_writes_align_shards_and_resumes() {
                 .is_some_and(|x| x == "parquet"))
     );
     assert!(out.join("pairs").join("can__small.json").exists());
+    // Every row says its source: `demo` in demo/, `transfer` in transfer/.
+    for (sub, source) in [
+        ("demo", odg_synth::shard::GraspSource::Demo),
+        ("transfer", odg_synth::shard::GraspSource::Transfer),
+    ] {
+        for e in std::fs::read_dir(out.join(sub)).into_iter().flatten() {
+            let p = e.unwrap().path();
+            if p.extension().is_some_and(|x| x == "parquet") {
+                let rows = odg_synth::shard::read_parquet(&p).unwrap();
+                assert!(
+                    rows.iter().all(|r| r.source == Some(source)),
+                    "{}",
+                    p.display()
+                );
+            }
+        }
+    }
     // The pair's decoder and latents are saved (safetensors + JSON).
     let dec = out.join("decoders");
     assert!(dec.join("can__small.safetensors").is_file());

@@ -116,6 +116,7 @@ pub fn fixture_records(
                 sim_paper_displacement_m: 0.0,
                 sim_six_success: false,
                 sim_six_directions_passed: 0,
+                source: Some(odg_synth::shard::GraspSource::Scale),
             }
         })
         .collect()

@@ -7,7 +7,7 @@ use crate::error::SynthError;
 use crate::init::{Hull, InitConfig};
 use crate::kinematics::Kinematics;
 use crate::optimize::{Candidate, OptimizerConfig, optimize_batch};
-use crate::shard::{FailureCounts, GraspRecord, ObjectSummary};
+use crate::shard::{FailureCounts, GraspRecord, GraspSource, ObjectSummary};
 use crate::surface::{PointGrid, SurfaceQuery};
 use odg_core::grasp_file::ParsedGrasp;
 use odg_core::math::Point3;
@@ -880,6 +880,7 @@ pub fn grasp_record(
         sim_six_directions_passed: sim.six_dir.as_ref().map_or(0, |s| {
             s.directions.iter().filter(|d| d.success).count() as i32
         }),
+        source: Some(GraspSource::Scale),
     }
 }
 

@@ -42,7 +42,38 @@ message opendexgrasp_scale_grasp {
   required double sim_paper_displacement_m;
   required boolean sim_six_success;
   required int32 sim_six_directions_passed;
+  optional binary source (STRING);
 }";
+
+/// Where a shard's grasp comes from (the `source` column).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GraspSource {
+    /// OpenDex-Scale synthesis (`opendexgrasp synth`).
+    Scale,
+    /// An OpenDex-Align demonstration on its object (`transfer`'s `demo/` shards).
+    Demo,
+    /// A demonstration transferred to another instance (`transfer`'s `transfer/` shards).
+    Transfer,
+}
+
+impl GraspSource {
+    /// The column's value.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            GraspSource::Scale => "scale",
+            GraspSource::Demo => "demo",
+            GraspSource::Transfer => "transfer",
+        }
+    }
+
+    /// Parses the column's value.
+    pub fn parse(text: &str) -> Option<GraspSource> {
+        [GraspSource::Scale, GraspSource::Demo, GraspSource::Transfer]
+            .into_iter()
+            .find(|s| s.as_str() == text)
+    }
+}
 
 /// One kept grasp: one row of a shard.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -80,6 +111,9 @@ pub struct GraspRecord {
     /// The six-direction protocol: success and how many of the 6 directions held.
     pub sim_six_success: bool,
     pub sim_six_directions_passed: i32,
+    /// Where the grasp comes from; None in a shard written before the column existed
+    /// (2026-12-18), whose folder says it (`scale`, or `transfer`'s `demo/` and `transfer/`).
+    pub source: Option<GraspSource>,
 }
 
 /// Why an object produced no kept grasp, or how many it did.
@@ -257,13 +291,24 @@ fn list_levels(lengths: impl Iterator<Item = usize>) -> (Vec<i16>, Vec<i16>) {
 
 /// Writes `records` to a Parquet file at `path` (uncompressed; any Parquet reader opens it).
 pub fn write_parquet(path: &Path, records: &[GraspRecord]) -> Result<(), SynthError> {
+    write_rows(path, records, SHARD_SCHEMA, true)
+}
+
+/// Writes `records` under `schema`; `with_source`: the schema has the `source` column (tests
+/// write the schema from before it).
+fn write_rows(
+    path: &Path,
+    records: &[GraspRecord],
+    schema: &str,
+    with_source: bool,
+) -> Result<(), SynthError> {
     let err = |reason: String| SynthError::Shard {
         path: path.display().to_string(),
         reason,
     };
     let schema = Arc::new(
-        parquet::schema::parser::parse_message_type(SHARD_SCHEMA)
-            .expect("SHARD_SCHEMA parses (a constant)"),
+        parquet::schema::parser::parse_message_type(schema)
+            .map_err(|e| err(format!("schema: {e}")))?,
     );
     let props = Arc::new(
         WriterProperties::builder()
@@ -372,6 +417,15 @@ pub fn write_parquet(path: &Path, records: &[GraspRecord]) -> Result<(), SynthEr
             .map(|x| x.sim_six_directions_passed)
             .collect::<Vec<_>>()
     );
+    if with_source {
+        // Optional: a null (definition level 0) where the source is not known.
+        let sources: Vec<ByteArray> = r
+            .iter()
+            .filter_map(|x| x.source.map(|s| ByteArray::from(s.as_str())))
+            .collect();
+        let defined: Vec<i16> = r.iter().map(|x| x.source.is_some() as i16).collect();
+        column!(ByteArrayType, sources, Some(&defined), None);
+    }
     rg.close().map_err(|e| err(e.to_string()))?;
     let file = writer.into_inner().map_err(|e| err(e.to_string()))?;
     file.sync_all().map_err(|e| err(e.to_string()))
@@ -435,6 +489,22 @@ pub fn read_parquet(path: &Path) -> Result<Vec<GraspRecord>, SynthError> {
             sim_paper_displacement_m: row.get_double(19).map_err(f)?,
             sim_six_success: row.get_bool(20).map_err(f)?,
             sim_six_directions_passed: row.get_int(21).map_err(f)?,
+            // Absent from shards written before the column existed.
+            source: match row.get_column_iter().nth(22).map(|(_, v)| v) {
+                None | Some(parquet::record::Field::Null) => None,
+                Some(parquet::record::Field::Str(text)) => {
+                    Some(GraspSource::parse(text).ok_or_else(|| {
+                        err(format!(
+                            "row {i}: `source` is {text:?}, expected scale, demo or transfer"
+                        ))
+                    })?)
+                }
+                Some(other) => {
+                    return Err(err(format!(
+                        "row {i}: `source` is {other}, expected a string"
+                    )));
+                }
+            },
         });
     }
     Ok(out)
@@ -480,6 +550,12 @@ pub(crate) mod tests {
             sim_paper_displacement_m: 0.004,
             sim_six_success: i % 3 != 0,
             sim_six_directions_passed: 5,
+            source: [
+                Some(GraspSource::Scale),
+                Some(GraspSource::Demo),
+                Some(GraspSource::Transfer),
+                None,
+            ][i as usize % 4],
         }
     }
 
@@ -492,6 +568,31 @@ pub(crate) mod tests {
         assert_eq!(read_parquet(&path).unwrap(), records);
         write_parquet(&path, &[]).unwrap();
         assert!(read_parquet(&path).unwrap().is_empty());
+    }
+
+    #[test]
+    fn a_shard_from_before_the_source_column_reads_back_with_no_source() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("old.parquet");
+        let legacy = SHARD_SCHEMA.replace("  optional binary source (STRING);\n", "");
+        assert_ne!(
+            legacy, SHARD_SCHEMA,
+            "the source column's line is in the schema"
+        );
+        let records: Vec<GraspRecord> = (0..3).map(record).collect();
+        write_rows(&path, &records, &legacy, false).unwrap();
+        let back = read_parquet(&path).unwrap();
+        assert!(back.iter().all(|r| r.source.is_none()));
+        let without = |r: &GraspRecord| GraspRecord {
+            source: None,
+            ..r.clone()
+        };
+        assert_eq!(back, records.iter().map(without).collect::<Vec<_>>());
+        // The column's values parse back; another value is none of them.
+        for source in [GraspSource::Scale, GraspSource::Demo, GraspSource::Transfer] {
+            assert_eq!(GraspSource::parse(source.as_str()), Some(source));
+        }
+        assert_eq!(GraspSource::parse("teleoperation"), None);
     }
 
     #[test]

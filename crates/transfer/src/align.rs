@@ -12,7 +12,7 @@ use odg_core::grasp_file::ParsedGrasp;
 use odg_objects::{CategorySizePair, ObjectPool, Split};
 use odg_sim::Protocol;
 use odg_synth::pipeline::{PostConfig, grasp_contacts, pregrasp_and_squeeze};
-use odg_synth::shard::{GraspRecord, ObjectSummary, write_object};
+use odg_synth::shard::{GraspRecord, GraspSource, ObjectSummary, write_object};
 use odg_synth::{Kinematics, SynthHand};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -217,6 +217,7 @@ fn demo_record<K: Kinematics>(
         sim_six_directions_passed: sim.six_dir.as_ref().map_or(0, |s| {
             s.directions.iter().filter(|d| d.success).count() as i32
         }),
+        source: Some(GraspSource::Demo),
     })
 }
 

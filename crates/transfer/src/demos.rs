@@ -16,7 +16,7 @@ use odg_synth::optimize::{Candidate, candidate_stream_seed, optimize_batch, opti
 use odg_synth::pipeline::{
     PreparedObject, SynthConfig, grasp_contacts, grasp_record, pregrasp_and_squeeze,
 };
-use odg_synth::shard::GraspRecord;
+use odg_synth::shard::{GraspRecord, GraspSource};
 use odg_synth::{Kinematics, SynthHand};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -687,9 +687,10 @@ pub fn curate_demos<K: Kinematics>(
                 if kept_before + records.len() >= config.per_pair {
                     continue;
                 }
-                records.push(grasp_record(
-                    object, seed, c, depth, &contacts, &pre, &squeeze, &sim,
-                ));
+                records.push(GraspRecord {
+                    source: Some(GraspSource::Demo),
+                    ..grasp_record(object, seed, c, depth, &contacts, &pre, &squeeze, &sim)
+                });
             }
         }
         on_round(&state!())?;

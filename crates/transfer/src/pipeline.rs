@@ -14,7 +14,7 @@ use odg_sim::Protocol;
 use odg_synth::pipeline::{
     PostConfig, PreparedObject, SynthConfig, grasp_contacts, pregrasp_and_squeeze,
 };
-use odg_synth::shard::GraspRecord;
+use odg_synth::shard::{GraspRecord, GraspSource};
 use odg_synth::{Kinematics, SynthHand, SynthObject};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -348,6 +348,7 @@ pub fn transfer_one<K: Kinematics>(
             sim_six_directions_passed: sim.six_dir.as_ref().map_or(0, |s| {
                 s.directions.iter().filter(|d| d.success).count() as i32
             }),
+            source: Some(GraspSource::Transfer),
         }
     });
     Ok((report, record))
