@@ -32,8 +32,8 @@ use serde::{Deserialize, Serialize};
     unseen object, and a short evaluation (odg-eval on a couple of test samples). Stages that \
     finished (OUT/stages/<stage>.json) are skipped on a rerun; a rerun with another --seed or \
     --scale into the same folder is refused.\n\n\
-    --scale small: about 15 minutes on 2 idle cores in a release build (docs/BENCHMARKS.md, \
-    pipeline). --scale tiny: one object, one grasp, a tiny model (a smoke run; its model is \
+    --scale small: 251 s on 2 idle cores (dev-profile binary, measured 2026-12-14; \
+    docs/BENCHMARKS.md, pipeline). --scale tiny: one object, one grasp, a tiny model (a smoke run; its model is \
     not useful)."
 )]
 pub struct Args {
