@@ -473,10 +473,11 @@ fn run_demos(args: DemosArgs) -> Result<()> {
 fn round_bar(stem: &str, config: &DemoConfig) -> indicatif::ProgressBar {
     let bar = indicatif::ProgressBar::new(config.max_rounds as u64);
     bar.set_style(
-        indicatif::ProgressStyle::with_template(&format!(
-            "{stem} {{bar:30}} {{pos}}/{{len}} rounds  {{elapsed_precise}}  {{msg}}"
-        ))
+        indicatif::ProgressStyle::with_template(
+            "{prefix} {bar:30} {pos}/{len} rounds  {elapsed_precise}  {msg}",
+        )
         .expect("template is valid"),
     );
+    bar.set_prefix(stem.to_string());
     bar
 }
