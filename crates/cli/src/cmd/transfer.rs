@@ -420,14 +420,14 @@ fn run_demos(args: DemosArgs) -> Result<()> {
             args.seed,
             progress.as_ref(),
             &mut |round| {
-                bar.set_length(bar.length().unwrap_or(0).max(round.rounds as u64));
-                bar.set_position(round.rounds as u64);
                 bar.set_message(format!(
                     "{} of {} kept, {} candidates",
                     round.kept,
                     config.per_pair,
                     round.candidates()
                 ));
+                bar.set_length(bar.length().unwrap_or(0).max(round.rounds as u64));
+                bar.set_position(round.rounds as u64);
                 since_checkpoint += 1;
                 // A kill loses at most `checkpoint_every_rounds` rounds; the last round is
                 // written as the result below.
