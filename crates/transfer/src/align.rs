@@ -87,7 +87,11 @@ pub struct AlignManifest {
     pub transfer_ratio: f64,
     /// Grasp rows in `demo/` plus `transfer/`.
     pub rows: usize,
+    /// The settings every pair of the folder was transferred with.
     pub config: TransferConfig,
+    /// The run seed (absent in manifests written before session 8).
+    #[serde(default)]
+    pub seed: Option<u64>,
 }
 
 /// The file name stem of a pair.
@@ -433,7 +437,11 @@ fn read_target_done(
 }
 
 /// Recomputes `align_manifest.json` from the finished pair reports in `out`.
-pub fn write_manifest(out: &Path, config: &TransferConfig) -> Result<AlignManifest, TransferError> {
+pub fn write_manifest(
+    out: &Path,
+    config: &TransferConfig,
+    seed: u64,
+) -> Result<AlignManifest, TransferError> {
     let dir = out.join("pairs");
     let mut reports = Vec::new();
     if dir.exists() {
@@ -465,12 +473,60 @@ pub fn write_manifest(out: &Path, config: &TransferConfig) -> Result<AlignManife
         },
         rows: demonstrations + transfer_successes,
         config: config.clone(),
+        seed: Some(seed),
     };
     write_atomic(
         &out.join("align_manifest.json"),
         &serde_json::to_string_pretty(&manifest).expect("plain data"),
     )?;
     Ok(manifest)
+}
+
+/// Checks that `out` was transferred with `config` and `seed` (its `align_manifest.json`), or
+/// starts it with them when it has no manifest yet: finished pairs are skipped on a rerun, so a
+/// folder must not mix settings (a manifest from before session 8 records no seed, and is
+/// checked on its config only).
+pub fn check_or_start_folder(
+    out: &Path,
+    config: &TransferConfig,
+    seed: u64,
+) -> Result<(), TransferError> {
+    let path = out.join("align_manifest.json");
+    if !path.exists() {
+        write_manifest(out, config, seed)?;
+        return Ok(());
+    }
+    let text = std::fs::read_to_string(&path).map_err(|e| io_err(&path, e))?;
+    let earlier: AlignManifest = serde_json::from_str(&text).map_err(|e| io_err(&path, e))?;
+    let settings_err = |reason: String| TransferError::FolderSettings {
+        path: path.display().to_string(),
+        reason,
+    };
+    if let Some(s) = earlier.seed
+        && s != seed
+    {
+        return Err(settings_err(format!(
+            "made with --seed {s}, this run has {seed}"
+        )));
+    }
+    if earlier.config != *config {
+        // Name the sections that differ (`refine`, `validation`, …).
+        let sections = |c: &TransferConfig| match serde_json::to_value(c) {
+            Ok(serde_json::Value::Object(m)) => m,
+            _ => Default::default(),
+        };
+        let (a, b) = (sections(&earlier.config), sections(config));
+        let differ: Vec<&str> = a
+            .iter()
+            .filter(|(k, v)| b.get(*k) != Some(*v))
+            .map(|(k, _)| k.as_str())
+            .collect();
+        return Err(settings_err(format!(
+            "made with other transfer settings (differing: {}; the folder's are its `config`)",
+            differ.join(", ")
+        )));
+    }
+    Ok(())
 }
 
 /// An Align folder read back: its manifest and the finished pairs' reports (sorted by name).
@@ -523,6 +579,36 @@ pub fn read_align(out: &Path) -> Result<AlignSummary, TransferError> {
 mod tests {
     use super::*;
     use odg_core::math::{Iso3, Vec3};
+
+    #[test]
+    fn a_folder_refuses_another_config_or_seed_and_a_seedless_manifest_checks_the_config() {
+        let dir = tempfile::tempdir().unwrap();
+        let config = TransferConfig::default();
+        check_or_start_folder(dir.path(), &config, 3).unwrap();
+        assert!(dir.path().join("align_manifest.json").exists());
+        check_or_start_folder(dir.path(), &config, 3).unwrap();
+        let e = check_or_start_folder(dir.path(), &config, 4)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("--seed 3") && e.contains("align_manifest.json"),
+            "{e}"
+        );
+        let mut other = config.clone();
+        other.refine.iterations += 1;
+        let e = check_or_start_folder(dir.path(), &other, 3)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("differing: refine"), "{e}");
+        // A manifest without a seed (before session 8): any seed, the config still checked.
+        let path = dir.path().join("align_manifest.json");
+        let mut m: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        m.as_object_mut().unwrap().remove("seed");
+        std::fs::write(&path, m.to_string()).unwrap();
+        check_or_start_folder(dir.path(), &config, 9).unwrap();
+        assert!(check_or_start_folder(dir.path(), &other, 9).is_err());
+    }
 
     fn demos(n: usize) -> Vec<GraspAction> {
         (0..n)

@@ -30,6 +30,10 @@ pub enum TransferError {
         "saved DeepSDF decoder {path}: {reason} (delete it and its .safetensors/.json twin to train again)"
     )]
     SavedDecoder { path: String, reason: String },
+    /// An output folder was made with other settings (finished pairs would mix them).
+    /// Fix: rerun with the folder's settings, or choose another `--out`.
+    #[error("{path}: {reason}; rerun with those settings or choose another --out")]
+    FolderSettings { path: String, reason: String },
     /// Reading or writing an output file failed.
     #[error("{path}: {reason}")]
     Io { path: String, reason: String },

@@ -14,9 +14,11 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RefineConfig {
-    /// Adam iterations (default 150).
+    /// Adam iterations (default 400; see `contact_weight`).
     pub iterations: usize,
-    /// Weight of the mean contact distance, per metre (default 200).
+    /// Weight of the mean contact distance, per metre (default 1000). With 400 iterations
+    /// (before: 200 and 150) the transfers kept on 14 pool pairs rose from 552 to 598 of 890,
+    /// teapot/large from 5 to 10 of 30 (docs/BENCHMARKS.md, odg-transfer, session 8).
     pub contact_weight: f64,
     /// Penetration weight (both directions), per metre (default 100).
     pub penetration_weight: f64,
@@ -35,8 +37,8 @@ pub struct RefineConfig {
 impl Default for RefineConfig {
     fn default() -> Self {
         RefineConfig {
-            iterations: 150,
-            contact_weight: 200.0,
+            iterations: 400,
+            contact_weight: 1000.0,
             penetration_weight: 100.0,
             self_penetration_weight: 10.0,
             joint_limit_weight: 10.0,

@@ -5,7 +5,9 @@
 use anyhow::{Context, Result, bail};
 use clap::Subcommand;
 use odg_objects::{CategorySizePair, ObjectPool};
-use odg_transfer::align::{PairStatus, pair_status, pair_stem, run_pair, write_manifest};
+use odg_transfer::align::{
+    PairStatus, check_or_start_folder, pair_status, pair_stem, run_pair, write_manifest,
+};
 use odg_transfer::demo_files::{PairFiles, finish_interrupted_write};
 use odg_transfer::demos::{
     DemoConfig, DemoInit, DemoYield, budget_left, curate_demos, demo_target_parts, read_demo_file,
@@ -208,6 +210,7 @@ pub fn run(args: Args) -> Result<()> {
     }
     let wanted = select_pairs(&pool, &args.pairs)?;
     std::fs::create_dir_all(&out).with_context(|| format!("creating --out {}", out.display()))?;
+    check_or_start_folder(&out, &config, args.seed)?;
     let pair_of = |object: &String| wanted.iter().find(|p| p.instance_ids.contains(object));
     let bar = indicatif::ProgressBar::new(
         by_object.keys().filter(|o| pair_of(o).is_some()).count() as u64,
@@ -251,7 +254,7 @@ pub fn run(args: Args) -> Result<()> {
         )
         .with_context(|| format!("transferring the demonstrations of {object}"))?;
         // After every pair, so a long run's totals are readable while it goes on.
-        write_manifest(&out, &config)?;
+        write_manifest(&out, &config, args.seed)?;
         let worst = r.chamfer_m.values().fold(0.0f64, |m, v| m.max(*v));
         say(format!(
             "{}: {} demos → {} targets, {}/{} transfers kept, DeepSDF Chamfer ≤ {:.2} mm ({}), {:.0} s",
@@ -271,7 +274,7 @@ pub fn run(args: Args) -> Result<()> {
         bar.inc(1);
     }
     bar.finish_and_clear();
-    let m = write_manifest(&out, &config)?;
+    let m = write_manifest(&out, &config, args.seed)?;
     println!(
         "align: {} pairs, {} demonstrations, {} transfer attempts, {} kept (ratio {:.3})",
         m.pairs, m.demonstrations, m.transfer_attempts, m.transfer_successes, m.transfer_ratio
