@@ -17,8 +17,9 @@ pub struct RefineConfig {
     /// Adam iterations (default 400; see `contact_weight`).
     pub iterations: usize,
     /// Weight of the mean contact distance, per metre (default 1000). With 400 iterations
-    /// (before: 200 and 150) the transfers kept on 14 pool pairs rose from 552 to 598 of 890,
-    /// teapot/large from 5 to 10 of 30 (docs/BENCHMARKS.md, odg-transfer, session 8).
+    /// (before: 200 and 150) the transfers kept over the pool's 61 pairs rose from 2,300 to
+    /// 2,390 of 3,350, teapot/large from 5 to 10 of 30; 15 pairs kept fewer (docs/BENCHMARKS.md,
+    /// odg-transfer, session 8).
     pub contact_weight: f64,
     /// Penetration weight (both directions), per metre (default 100).
     pub penetration_weight: f64,
