@@ -291,17 +291,12 @@ fn list_levels(lengths: impl Iterator<Item = usize>) -> (Vec<i16>, Vec<i16>) {
 
 /// Writes `records` to a Parquet file at `path` (uncompressed; any Parquet reader opens it).
 pub fn write_parquet(path: &Path, records: &[GraspRecord]) -> Result<(), SynthError> {
-    write_rows(path, records, SHARD_SCHEMA, true)
+    write_rows(path, records, SHARD_SCHEMA)
 }
 
-/// Writes `records` under `schema`; `with_source`: the schema has the `source` column (tests
-/// write the schema from before it).
-fn write_rows(
-    path: &Path,
-    records: &[GraspRecord],
-    schema: &str,
-    with_source: bool,
-) -> Result<(), SynthError> {
+/// Writes `records` under `schema` (`SHARD_SCHEMA`, or in tests the schema from before the
+/// `source` column).
+fn write_rows(path: &Path, records: &[GraspRecord], schema: &str) -> Result<(), SynthError> {
     let err = |reason: String| SynthError::Shard {
         path: path.display().to_string(),
         reason,
@@ -310,6 +305,7 @@ fn write_rows(
         parquet::schema::parser::parse_message_type(schema)
             .map_err(|e| err(format!("schema: {e}")))?,
     );
+    let with_source = schema.get_fields().iter().any(|f| f.name() == "source");
     let props = Arc::new(
         WriterProperties::builder()
             .set_compression(Compression::UNCOMPRESSED)
@@ -580,7 +576,7 @@ pub(crate) mod tests {
             "the source column's line is in the schema"
         );
         let records: Vec<GraspRecord> = (0..3).map(record).collect();
-        write_rows(&path, &records, &legacy, false).unwrap();
+        write_rows(&path, &records, &legacy).unwrap();
         let back = read_parquet(&path).unwrap();
         assert!(back.iter().all(|r| r.source.is_none()));
         let without = |r: &GraspRecord| GraspRecord {

@@ -99,17 +99,10 @@ pub fn pair_stem(pair: &CategorySizePair) -> String {
     format!("{}__{}", pair.category, pair.size_class.as_str())
 }
 
-fn io_err(path: &Path, e: impl std::fmt::Display) -> TransferError {
-    TransferError::Io {
-        path: path.display().to_string(),
-        reason: e.to_string(),
-    }
-}
-
 fn write_atomic(path: &Path, text: &str) -> Result<(), TransferError> {
     let tmp = PathBuf::from(format!("{}.part", path.display()));
-    std::fs::write(&tmp, text).map_err(|e| io_err(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| io_err(path, e))
+    std::fs::write(&tmp, text).map_err(|e| TransferError::io(&tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| TransferError::io(path, e))
 }
 
 /// A fingerprint of demonstrations (FNV-1a over the bits of their actions): a rerun whose
@@ -156,8 +149,9 @@ pub fn pair_status(
     if !path.exists() {
         return Ok(PairStatus::Open);
     }
-    let text = std::fs::read_to_string(&path).map_err(|e| io_err(&path, e))?;
-    let report: PairReport = serde_json::from_str(&text).map_err(|e| io_err(&path, e))?;
+    let text = std::fs::read_to_string(&path).map_err(|e| TransferError::io(&path, e))?;
+    let report: PairReport =
+        serde_json::from_str(&text).map_err(|e| TransferError::io(&path, e))?;
     let same = same_demonstrations(
         report.demo_digest.as_deref(),
         report.demonstrations,
@@ -279,7 +273,7 @@ pub fn run_pair<K: Kinematics>(
     let start = Instant::now();
     for sub in ["demo", "transfer", "pairs"] {
         let d = out.join(sub);
-        std::fs::create_dir_all(&d).map_err(|e| io_err(&d, e))?;
+        std::fs::create_dir_all(&d).map_err(|e| TransferError::io(&d, e))?;
     }
     let train_ids: Vec<String> = pair
         .instance_ids
@@ -335,12 +329,12 @@ pub fn run_pair<K: Kinematics>(
         ),
         || {},
     )
-    .map_err(|e| io_err(&demo_dir, e))?;
+    .map_err(|e| TransferError::io(&demo_dir, e))?;
     let digest = demo_digest(demos);
     let mut attempts = Vec::new();
     let mut target_seconds = BTreeMap::new();
     let targets_dir = out.join("pairs").join(format!("{stem}.targets"));
-    std::fs::create_dir_all(&targets_dir).map_err(|e| io_err(&targets_dir, e))?;
+    std::fs::create_dir_all(&targets_dir).map_err(|e| TransferError::io(&targets_dir, e))?;
     for t in &targets {
         let done_path = targets_dir.join(format!("{}.json", t.replace('/', "__")));
         if let Some(done) = read_target_done(&done_path, t, seed, demos.len(), &digest)? {
@@ -371,7 +365,7 @@ pub fn run_pair<K: Kinematics>(
             &summary(t, &target.category, seed, &kept, demos.len(), seconds),
             || {},
         )
-        .map_err(|e| io_err(&dir, e))?;
+        .map_err(|e| TransferError::io(&dir, e))?;
         let done = TargetDone {
             target_id: t.clone(),
             seed,
@@ -425,8 +419,8 @@ fn read_target_done(
     if !path.exists() {
         return Ok(None);
     }
-    let text = std::fs::read_to_string(path).map_err(|e| io_err(path, e))?;
-    let done: TargetDone = serde_json::from_str(&text).map_err(|e| io_err(path, e))?;
+    let text = std::fs::read_to_string(path).map_err(|e| TransferError::io(path, e))?;
+    let done: TargetDone = serde_json::from_str(&text).map_err(|e| TransferError::io(path, e))?;
     let same_demos = same_demonstrations(
         done.demo_digest.as_deref(),
         done.demonstrations,
@@ -446,14 +440,15 @@ pub fn write_manifest(
     let mut reports = Vec::new();
     if dir.exists() {
         let mut paths: Vec<PathBuf> = std::fs::read_dir(&dir)
-            .map_err(|e| io_err(&dir, e))?
+            .map_err(|e| TransferError::io(&dir, e))?
             .filter_map(|e| e.ok().map(|e| e.path()))
             .filter(|p| p.extension().is_some_and(|x| x == "json"))
             .collect();
         paths.sort();
         for p in paths {
-            let text = std::fs::read_to_string(&p).map_err(|e| io_err(&p, e))?;
-            let r: PairReport = serde_json::from_str(&text).map_err(|e| io_err(&p, e))?;
+            let text = std::fs::read_to_string(&p).map_err(|e| TransferError::io(&p, e))?;
+            let r: PairReport =
+                serde_json::from_str(&text).map_err(|e| TransferError::io(&p, e))?;
             reports.push(r);
         }
     }
@@ -496,8 +491,9 @@ pub fn check_or_start_folder(
         write_manifest(out, config, seed)?;
         return Ok(());
     }
-    let text = std::fs::read_to_string(&path).map_err(|e| io_err(&path, e))?;
-    let earlier: AlignManifest = serde_json::from_str(&text).map_err(|e| io_err(&path, e))?;
+    let text = std::fs::read_to_string(&path).map_err(|e| TransferError::io(&path, e))?;
+    let earlier: AlignManifest =
+        serde_json::from_str(&text).map_err(|e| TransferError::io(&path, e))?;
     let settings_err = |reason: String| TransferError::FolderSettings {
         path: path.display().to_string(),
         reason,
@@ -543,14 +539,15 @@ pub struct AlignSummary {
 pub fn read_align(out: &Path) -> Result<AlignSummary, TransferError> {
     let path = out.join("align_manifest.json");
     let text = std::fs::read_to_string(&path).map_err(|e| {
-        io_err(
+        TransferError::io(
             &path,
             format!("{e} (expected the output folder of `opendexgrasp transfer`)"),
         )
     })?;
-    let manifest: AlignManifest = serde_json::from_str(&text).map_err(|e| io_err(&path, e))?;
+    let manifest: AlignManifest =
+        serde_json::from_str(&text).map_err(|e| TransferError::io(&path, e))?;
     if manifest.format != ALIGN_FORMAT {
-        return Err(io_err(
+        return Err(TransferError::io(
             &path,
             format!(
                 "field `format` is {:?}, expected {ALIGN_FORMAT:?}",
@@ -569,8 +566,8 @@ pub fn read_align(out: &Path) -> Result<AlignSummary, TransferError> {
     paths.sort();
     let mut pairs = Vec::new();
     for p in paths {
-        let text = std::fs::read_to_string(&p).map_err(|e| io_err(&p, e))?;
-        pairs.push(serde_json::from_str(&text).map_err(|e| io_err(&p, e))?);
+        let text = std::fs::read_to_string(&p).map_err(|e| TransferError::io(&p, e))?;
+        pairs.push(serde_json::from_str(&text).map_err(|e| TransferError::io(&p, e))?);
     }
     Ok(AlignSummary { manifest, pairs })
 }

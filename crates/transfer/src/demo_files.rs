@@ -30,13 +30,6 @@ fn part_path(target: &Path) -> PathBuf {
     PathBuf::from(format!("{}.part", target.display()))
 }
 
-fn io_err(path: &Path, e: impl std::fmt::Display) -> TransferError {
-    TransferError::Io {
-        path: path.display().to_string(),
-        reason: e.to_string(),
-    }
-}
-
 impl PairFiles<'_> {
     /// Writes both files for `c` (this run's result so far, `seconds` into it; `in_progress`
     /// for a checkpoint) and returns the yield written.
@@ -82,14 +75,15 @@ impl PairFiles<'_> {
         };
         let write_part = |target: &Path, text: serde_json::Result<String>| {
             let tmp = part_path(target);
-            std::fs::write(&tmp, text.map_err(|e| io_err(target, e))?)
-                .map_err(|e| io_err(&tmp, e))?;
+            std::fs::write(&tmp, text.map_err(|e| TransferError::io(target, e))?)
+                .map_err(|e| TransferError::io(&tmp, e))?;
             Ok::<_, TransferError>(tmp)
         };
         let yield_tmp = write_part(self.yield_path, serde_json::to_string_pretty(&yielded))?;
         let file_tmp = write_part(self.path, serde_json::to_string_pretty(&file))?;
-        std::fs::rename(&yield_tmp, self.yield_path).map_err(|e| io_err(self.yield_path, e))?;
-        std::fs::rename(&file_tmp, self.path).map_err(|e| io_err(self.path, e))?;
+        std::fs::rename(&yield_tmp, self.yield_path)
+            .map_err(|e| TransferError::io(self.yield_path, e))?;
+        std::fs::rename(&file_tmp, self.path).map_err(|e| TransferError::io(self.path, e))?;
         Ok(yielded)
     }
 }
@@ -104,14 +98,14 @@ impl PairFiles<'_> {
 pub fn finish_interrupted_write(path: &Path, yield_path: &Path) -> Result<bool, TransferError> {
     let (file_tmp, yield_tmp) = (part_path(path), part_path(yield_path));
     if yield_tmp.exists() {
-        std::fs::remove_file(&yield_tmp).map_err(|e| io_err(&yield_tmp, e))?;
+        std::fs::remove_file(&yield_tmp).map_err(|e| TransferError::io(&yield_tmp, e))?;
         if file_tmp.exists() {
-            std::fs::remove_file(&file_tmp).map_err(|e| io_err(&file_tmp, e))?;
+            std::fs::remove_file(&file_tmp).map_err(|e| TransferError::io(&file_tmp, e))?;
         }
         return Ok(false);
     }
     if file_tmp.exists() {
-        std::fs::rename(&file_tmp, path).map_err(|e| io_err(path, e))?;
+        std::fs::rename(&file_tmp, path).map_err(|e| TransferError::io(path, e))?;
         return Ok(true);
     }
     Ok(false)

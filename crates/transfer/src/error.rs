@@ -40,6 +40,14 @@ pub enum TransferError {
 }
 
 impl TransferError {
+    /// An I/O failure on `path`.
+    pub(crate) fn io(path: &std::path::Path, e: impl std::fmt::Display) -> Self {
+        TransferError::Io {
+            path: path.display().to_string(),
+            reason: e.to_string(),
+        }
+    }
+
     pub(crate) fn stage(stage: &'static str, e: impl std::fmt::Display) -> Self {
         TransferError::Stage {
             stage,

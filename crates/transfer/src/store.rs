@@ -106,13 +106,6 @@ fn paths(dir: &Path, stem: &str) -> (PathBuf, PathBuf) {
     )
 }
 
-fn io_err(path: &Path, e: impl std::fmt::Display) -> TransferError {
-    TransferError::Io {
-        path: path.display().to_string(),
-        reason: e.to_string(),
-    }
-}
-
 fn corrupt(path: &Path, reason: impl std::fmt::Display) -> TransferError {
     TransferError::SavedDecoder {
         path: path.display().to_string(),
@@ -128,7 +121,7 @@ pub fn save_pair_shapes(
     from: &TrainedFrom,
     fit_seconds: f64,
 ) -> Result<(), TransferError> {
-    std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
+    std::fs::create_dir_all(dir).map_err(|e| TransferError::io(dir, e))?;
     let (json_path, weights_path) = paths(dir, stem);
     let dec = &shapes.decoder;
     let le = |v: &[f32]| -> Vec<u8> { v.iter().flat_map(|x| x.to_le_bytes()).collect() };
@@ -158,8 +151,8 @@ pub fn save_pair_shapes(
         })
         .collect();
     let tmp = PathBuf::from(format!("{}.part", weights_path.display()));
-    safetensors::serialize_to_file(views, None, &tmp).map_err(|e| io_err(&tmp, e))?;
-    std::fs::rename(&tmp, &weights_path).map_err(|e| io_err(&weights_path, e))?;
+    safetensors::serialize_to_file(views, None, &tmp).map_err(|e| TransferError::io(&tmp, e))?;
+    std::fs::rename(&tmp, &weights_path).map_err(|e| TransferError::io(&weights_path, e))?;
     let meta = SavedDecoderMeta {
         format: DECODER_FORMAT.into(),
         weights_file: weights_path
@@ -182,8 +175,8 @@ pub fn save_pair_shapes(
         &tmp,
         serde_json::to_string_pretty(&meta).expect("plain data"),
     )
-    .map_err(|e| io_err(&tmp, e))?;
-    std::fs::rename(&tmp, &json_path).map_err(|e| io_err(&json_path, e))
+    .map_err(|e| TransferError::io(&tmp, e))?;
+    std::fs::rename(&tmp, &json_path).map_err(|e| TransferError::io(&json_path, e))
 }
 
 /// Loads the saved decoder of `stem` from `dir` if it was trained from `from`.
@@ -199,7 +192,7 @@ pub fn load_pair_shapes(
     if !json_path.exists() {
         return Ok(CachedShapes::Absent);
     }
-    let text = std::fs::read_to_string(&json_path).map_err(|e| io_err(&json_path, e))?;
+    let text = std::fs::read_to_string(&json_path).map_err(|e| TransferError::io(&json_path, e))?;
     let meta: SavedDecoderMeta = serde_json::from_str(&text).map_err(|e| corrupt(&json_path, e))?;
     if meta.format != DECODER_FORMAT {
         return Err(corrupt(
@@ -223,7 +216,7 @@ pub fn load_pair_shapes(
             json_path.display()
         )));
     }
-    let bytes = std::fs::read(&weights_path).map_err(|e| io_err(&weights_path, e))?;
+    let bytes = std::fs::read(&weights_path).map_err(|e| TransferError::io(&weights_path, e))?;
     let file = safetensors::SafeTensors::deserialize(&bytes)
         .map_err(|e| corrupt(&weights_path, format!("not a safetensors file: {e}")))?;
     let read = |name: &str, shape: &[usize]| -> Result<Vec<f32>, TransferError> {

@@ -169,26 +169,25 @@ pub fn run(args: Args) -> Result<()> {
     let mut by_object: BTreeMap<String, Vec<odg_core::GraspAction>> = BTreeMap::new();
     for f in &files {
         let file = read_demo_file(f, &model)?;
-        // A built-in pair whose run is still going on, or was killed, has a checkpoint.
-        let checkpoint = std::fs::read_to_string(f.with_extension("yield.json"))
-            .ok()
-            .and_then(|t| serde_json::from_str::<DemoYield>(&t).ok())
-            .filter(|y| y.in_progress);
-        if let Some(y) = checkpoint {
+        // A built-in demonstration file has a yield: whether it is a checkpoint of a run not
+        // finished, and why its pair kept none if so (read as JSON: older yields lack fields).
+        let yielded: Option<serde_json::Value> =
+            std::fs::read_to_string(f.with_extension("yield.json"))
+                .ok()
+                .and_then(|t| serde_json::from_str(&t).ok());
+        if let Some(y) = yielded.as_ref().filter(|y| y["in_progress"] == true) {
             println!(
                 "{}: a checkpoint of a `transfer demos` run not finished ({} of {} after {} \
                  rounds); its demonstrations so far are transferred",
                 f.display(),
-                y.kept,
-                y.wanted,
-                y.rounds
+                y["kept"],
+                y["wanted"],
+                y["rounds"]
             );
         }
         if file.demonstrations.is_empty() {
-            // A built-in demonstration file says in its yield why its pair kept none.
-            let why = std::fs::read_to_string(f.with_extension("yield.json"))
-                .ok()
-                .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+            let why = yielded
+                .as_ref()
                 .and_then(|y| y["no_demo_reason"].as_str().map(String::from))
                 .unwrap_or_else(|| "the file lists none".into());
             println!(
