@@ -10,7 +10,7 @@ pub enum ObjectsError {
     BadId { id: String },
     /// A category name is not built in (nor declared in the manifest being read).
     /// Fix: use one of the listed names or declare the category in the manifest.
-    #[error("unknown category {name:?}{}; known: {known}", context.as_ref().map(|c| format!(" in {c}")).unwrap_or_default())]
+    #[error("unknown category {name:?}{}: {known}", context.as_ref().map(|c| format!(" in {c}")).unwrap_or_default())]
     UnknownCategory {
         name: String,
         context: Option<String>,

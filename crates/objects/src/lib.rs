@@ -28,6 +28,7 @@ pub mod sdf;
 pub mod size_class;
 pub mod split;
 pub mod validate;
+pub mod variation;
 
 pub use asset::{ObjectAsset, POINT_CLOUD_SIZE, PointCloud};
 pub use category::{CategorySpec, Exposure, Functionality, builtin_categories, find_category};
@@ -37,4 +38,4 @@ pub use pool::{
     CategoryInfo, CategorySizePair, InstanceInfo, ObjectPool, PoolConfig, ProceduralShape,
 };
 pub use size_class::{SizeClass, SizeClassConfig};
-pub use split::Split;
+pub use split::{BenchmarkRole, Split, benchmark_role};

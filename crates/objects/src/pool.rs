@@ -13,7 +13,7 @@ use crate::mesher::{MesherConfig, extract_surface};
 use crate::part::PartInfo;
 use crate::sdf::{Sdf, nearest_of};
 use crate::size_class::{SizeClass, SizeClassConfig, assign_size_classes};
-use crate::split::Split;
+use crate::split::{BenchmarkRole, Split, benchmark_role};
 use odg_core::Mesh;
 use odg_core::math::{Iso3, Point3, Real, UnitQuat, Vec3};
 use rand::seq::SliceRandom;
@@ -90,7 +90,7 @@ pub struct CategorySizePair {
     pub size_class: SizeClass,
     /// Ids of the instances in the pair.
     pub instance_ids: Vec<String>,
-    /// The representative: the non-test instance whose diagonal is closest to the pair's
+    /// The representative: the non-held-out (neither test nor reserve) instance whose diagonal is closest to the pair's
     /// median diagonal (ties to the lower index).
     pub representative_id: String,
 }
@@ -108,6 +108,8 @@ pub struct CategoryInfo {
     pub parts: Vec<PartInfo>,
     /// Canonical frame description.
     pub canonical_frame: String,
+    /// What the benchmark does with the category (test, train only, real-robot reserve).
+    pub benchmark_role: BenchmarkRole,
     /// Standard deviation of the instances' maximum diagonals, metres.
     pub diagonal_std_m: Real,
     /// Number of size classes (1, 2, 3).
@@ -320,20 +322,21 @@ impl ObjectPool {
         &self.infos
     }
 
-    /// A category by name.
+    /// A category by name. Spaces and hyphens count as underscores and case is ignored
+    /// (`"Frying pan"` is `frying_pan`); an unknown name is an error naming the closest known
+    /// ones.
     pub fn category(&self, name: &str) -> Result<&CategoryInfo, ObjectsError> {
+        let wanted = crate::category::normalise_category_name(name);
         self.infos
             .iter()
-            .find(|c| c.name == name)
+            .find(|c| c.name == wanted)
             .ok_or_else(|| ObjectsError::UnknownCategory {
                 name: name.to_string(),
                 context: None,
-                known: self
-                    .infos
-                    .iter()
-                    .map(|c| c.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", "),
+                known: crate::category::closest_names(
+                    &wanted,
+                    self.infos.iter().map(|c| c.name.as_str()),
+                ),
             })
     }
 
@@ -462,29 +465,41 @@ fn category_info(spec: &CategorySpec, config: &PoolConfig) -> CategoryInfo {
     for (inst, class) in instances.iter_mut().zip(&assignment.classes) {
         inst.size_class = *class;
     }
-    // Test instances: a seeded order, skipping any whose removal would leave its size class
-    // without a training instance (so every pair keeps a representative).
+    // Held-out instances (test, then real-robot reserve): a seeded order, skipping any whose
+    // removal would leave its size class without a kept instance (so every pair keeps a
+    // representative). How many of each the category gets is its benchmark role.
+    let role = benchmark_role(spec.name);
+    let (test_count, reserve_count) = match role {
+        BenchmarkRole::Test { real_robot } => {
+            (config.test_instances_per_category, usize::from(real_robot))
+        }
+        BenchmarkRole::TrainOnly => (0, 0),
+        BenchmarkRole::RealRobot => (0, config.test_instances_per_category),
+    };
     let (_, mut split_rng) = stream(config.seed, spec.name, 3, 0);
     let mut order: Vec<usize> = (0..n).collect();
     order.shuffle(&mut split_rng);
-    let mut tests = Vec::new();
+    let mut held_out: Vec<usize> = Vec::new();
     for &i in &order {
-        if tests.len() == config.test_instances_per_category {
+        if held_out.len() == test_count + reserve_count {
             break;
         }
         let class = instances[i].size_class;
         let remaining = instances
             .iter()
-            .filter(|o| o.size_class == class && o.index != i && !tests.contains(&o.index))
+            .filter(|o| o.size_class == class && o.index != i && !held_out.contains(&o.index))
             .count();
         if remaining >= 1 {
-            tests.push(i);
+            held_out.push(i);
         }
     }
+    let (tests, reserves) = held_out.split_at(test_count.min(held_out.len()));
     for inst in instances.iter_mut() {
         inst.split = if tests.contains(&inst.index) {
             Split::Test
-        } else if spec.exposure == Exposure::Unseen {
+        } else if reserves.contains(&inst.index) {
+            Split::Reserve
+        } else if spec.exposure == Exposure::Unseen || role == BenchmarkRole::RealRobot {
             Split::UnseenReserve
         } else {
             Split::Train
@@ -507,14 +522,14 @@ fn category_info(spec: &CategorySpec, config: &PoolConfig) -> CategoryInfo {
         let rep = members
             .iter()
             .copied()
-            .filter(|&i| instances[i].split != Split::Test)
+            .filter(|&i| !matches!(instances[i].split, Split::Test | Split::Reserve))
             .min_by(|&a, &b| {
                 (diagonals[a] - median)
                     .abs()
                     .total_cmp(&(diagonals[b] - median).abs())
                     .then(a.cmp(&b))
             })
-            .expect("the split keeps a non-test instance in every size class");
+            .expect("the split keeps a non-held-out instance in every size class");
         instances[rep].representative = true;
         pairs.push(CategorySizePair {
             category: spec.name.to_string(),
@@ -529,6 +544,7 @@ fn category_info(spec: &CategorySpec, config: &PoolConfig) -> CategoryInfo {
         exposure: spec.exposure,
         parts: spec.parts.iter().map(PartInfo::from).collect(),
         canonical_frame: spec.canonical_frame.to_string(),
+        benchmark_role: role,
         diagonal_std_m: assignment.diagonal_std_m,
         size_class_count: assignment.count,
         pairs,

@@ -76,6 +76,41 @@ impl Image {
         Ok(out)
     }
 
+    /// Tiles equally sized `images` into a grid of `columns` (row by row), with a `gap_px`
+    /// border of `background_rgb` around and between them. `None` when `images` is empty,
+    /// `columns` is zero or the sizes differ.
+    pub fn tile(
+        images: &[Image],
+        columns: usize,
+        gap_px: u32,
+        background_rgb: [u8; 3],
+    ) -> Option<Image> {
+        let first = images.first()?;
+        if columns == 0
+            || images
+                .iter()
+                .any(|i| (i.width, i.height) != (first.width, first.height))
+        {
+            return None;
+        }
+        let rows = images.len().div_ceil(columns);
+        let (w, h) = (first.width, first.height);
+        let width = columns as u32 * (w + gap_px) + gap_px;
+        let height = rows as u32 * (h + gap_px) + gap_px;
+        let mut out = Image::filled(width, height, background_rgb);
+        for (k, img) in images.iter().enumerate() {
+            let x0 = gap_px + (k % columns) as u32 * (w + gap_px);
+            let y0 = gap_px + (k / columns) as u32 * (h + gap_px);
+            for y in 0..h {
+                let src = (y * w * 3) as usize;
+                let dst = (((y0 + y) * width + x0) * 3) as usize;
+                out.rgb[dst..dst + (w * 3) as usize]
+                    .copy_from_slice(&img.rgb[src..src + (w * 3) as usize]);
+            }
+        }
+        Some(out)
+    }
+
     /// Writes the PNG to `path`.
     pub fn save_png(&self, path: &Path) -> Result<(), RenderError> {
         let bytes = self.to_png()?;

@@ -104,18 +104,123 @@ macro_rules! part {
     };
 }
 
+mod everyday;
+mod food;
 mod functional;
+mod household;
 mod nonfunctional;
+mod real_robot;
 pub mod shapes;
+mod toys;
 
-/// Every built-in category, functional first, in a fixed order.
+/// Every built-in category, functional first, in a fixed order: the original tables first
+/// (their order is part of the pool's identity), then the categories added for the paper's full
+/// test set, then the real-robot reserve.
 pub fn builtin_categories() -> Vec<CategorySpec> {
     let mut v = functional::categories();
+    v.extend(everyday::categories());
     v.extend(nonfunctional::categories());
+    v.extend(food::categories());
+    v.extend(household::categories());
+    v.extend(toys::categories());
+    v.extend(real_robot::categories());
     v
 }
 
-/// Looks a built-in category up by name.
+/// Looks a built-in category up by name (normalised as [`normalise_category_name`]).
 pub fn find_category(name: &str) -> Option<CategorySpec> {
-    builtin_categories().into_iter().find(|c| c.name == name)
+    let wanted = normalise_category_name(name);
+    builtin_categories().into_iter().find(|c| c.name == wanted)
+}
+
+/// A category name as the pool spells it: trimmed, lower case, runs of spaces and hyphens as
+/// one underscore (`"Frying pan"`, `"frying-pan"` → `frying_pan`).
+pub fn normalise_category_name(name: &str) -> String {
+    let mut out = String::with_capacity(name.len());
+    for ch in name.trim().chars() {
+        if ch == ' ' || ch == '-' || ch == '_' {
+            if !out.ends_with('_') {
+                out.push('_');
+            }
+        } else {
+            out.extend(ch.to_lowercase());
+        }
+    }
+    out
+}
+
+/// The known names closest to `name` by edit distance (at most five, nearest first, then
+/// alphabetical), joined for an error message: "did you mean mug, cup? (87 categories: see
+/// `objects list`)". A known name that contains `name` or is contained in it counts as nearest.
+pub fn closest_names<'a>(name: &str, known: impl Iterator<Item = &'a str>) -> String {
+    let known: Vec<&str> = known.collect();
+    let mut scored: Vec<(usize, &str)> = known
+        .iter()
+        .map(|k| {
+            let d = if k.contains(name) || (name.len() >= 3 && name.contains(k)) {
+                0
+            } else {
+                edit_distance(name, k)
+            };
+            (d, *k)
+        })
+        .collect();
+    scored.sort();
+    let limit = (name.chars().count() / 2).max(2);
+    let near: Vec<&str> = scored
+        .iter()
+        .filter(|(d, _)| *d <= limit)
+        .take(5)
+        .map(|(_, k)| *k)
+        .collect();
+    let tail = format!(
+        "{} categories: see `opendexgrasp objects list`",
+        known.len()
+    );
+    if near.is_empty() {
+        format!("none close ({tail})")
+    } else {
+        format!("did you mean {}? ({tail})", near.join(", "))
+    }
+}
+
+/// Levenshtein distance over characters.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let cur = row[j + 1];
+            row[j + 1] = (prev + usize::from(ca != *cb)).min(row[j] + 1).min(cur + 1);
+            prev = cur;
+        }
+    }
+    row[b.len()]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_with_spaces_hyphens_and_capitals_normalise_to_the_pool_spelling() {
+        assert_eq!(normalise_category_name(" Frying pan "), "frying_pan");
+        assert_eq!(normalise_category_name("frying-pan"), "frying_pan");
+        assert_eq!(normalise_category_name("toy  -  car"), "toy_car");
+        assert!(find_category("Table tennis bat").is_some());
+    }
+
+    #[test]
+    fn an_unknown_name_suggests_the_closest_known_ones() {
+        let known = ["mug", "cup", "kettle", "knife", "frying_pan"];
+        let msg = closest_names("mugg", known.iter().copied());
+        assert!(msg.starts_with("did you mean mug"), "{msg}");
+        assert!(!msg.contains("frying_pan"), "{msg}");
+        let msg = closest_names("pan", known.iter().copied());
+        assert!(msg.contains("frying_pan"), "{msg}");
+        let msg = closest_names("zzzzzzzzzz", known.iter().copied());
+        assert!(msg.starts_with("none close"), "{msg}");
+    }
 }

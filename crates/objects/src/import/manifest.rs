@@ -133,7 +133,7 @@ pub fn read_manifest(path: &Path) -> Result<Manifest, ObjectsError> {
             return Err(ObjectsError::UnknownCategory {
                 name: o.category.clone(),
                 context: Some(format!("{} objects[{i}] ({:?})", path.display(), o.id)),
-                known: names.join(", "),
+                known: crate::category::closest_names(&o.category, names.into_iter()),
             });
         }
         if o.face_parts.is_some() && o.vertex_parts.is_some() {

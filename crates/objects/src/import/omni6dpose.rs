@@ -137,12 +137,10 @@ pub fn read_obj_meta(root: &Path) -> Result<ObjMeta, ObjectsError> {
             return Err(ObjectsError::UnknownCategory {
                 name: inst.class_name.clone(),
                 context: Some(format!("{} instance {key:?}", path.display())),
-                known: meta
-                    .class_list
-                    .iter()
-                    .map(|c| c.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", "),
+                known: crate::category::closest_names(
+                    &inst.class_name,
+                    meta.class_list.iter().map(|c| c.name.as_str()),
+                ),
             });
         }
         if inst.dimensions.iter().any(|d| !(d.is_finite() && *d > 0.0)) {
