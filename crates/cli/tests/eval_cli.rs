@@ -444,3 +444,66 @@ fn the_vlm_judge_scores_every_grasp_and_the_tables_get_its_column() {
         String::from_utf8_lossy(&r.stderr)
     );
 }
+
+/// `--split all` is the paper's test set: 243 instances over 25 / 5 / 46 / 5 categories;
+/// `--split reserve` the real-robot objects, none of them a test instance.
+#[test]
+fn the_split_all_covers_the_papers_243_test_instances_and_reserve_the_robot_objects() {
+    let list = |split: &str, extra: &[&str]| -> Vec<serde_json::Value> {
+        let o = bin()
+            .args(["eval", "--list-samples", "--split", split])
+            .args(extra)
+            .output()
+            .expect("runs");
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stdout)
+            .lines()
+            .map(|l| serde_json::from_str(l).expect("a JSON line"))
+            .collect()
+    };
+    let all = list("all", &[]);
+    let objects = |v: &[serde_json::Value], group: Option<&str>| {
+        v.iter()
+            .filter(|s| group.is_none_or(|g| s["group"] == g))
+            .map(|s| s["object"].as_str().expect("object").to_string())
+            .collect::<std::collections::BTreeSet<String>>()
+    };
+    let categories = |v: &[serde_json::Value], group: &str| {
+        v.iter()
+            .filter(|s| s["group"] == group)
+            .map(|s| s["category"].as_str().expect("category").to_string())
+            .collect::<std::collections::BTreeSet<String>>()
+            .len()
+    };
+    assert_eq!(objects(&all, None).len(), 243);
+    assert_eq!(
+        [
+            categories(&all, "func-seen"),
+            categories(&all, "func-unseen"),
+            categories(&all, "nonfunc-seen"),
+            categories(&all, "nonfunc-unseen")
+        ],
+        [25, 5, 46, 5]
+    );
+    assert!(all.iter().any(|s| s["category"] == "hair_dryer"));
+    assert!(
+        !all.iter().any(|s| s["category"] == "kettle"),
+        "kettle trains only: the paper does not test it"
+    );
+    let reserve = list("reserve", &[]);
+    let reserve_objects = objects(&reserve, None);
+    assert_eq!(reserve_objects.len(), 20);
+    assert!(reserve_objects.is_disjoint(&objects(&all, None)));
+    assert!(reserve.iter().any(|s| s["category"] == "pitcher"));
+    // An instruction file's category may be written as people write it.
+    let d = tempfile::tempdir().expect("tempdir");
+    let f = d.path().join("i.jsonl");
+    std::fs::write(
+        &f,
+        "{\"category\": \"Table tennis-bat\", \"instruction\": \"hit the ball\", \"target_role\": \"use\"}\n",
+    )
+    .expect("write");
+    let bat = list("all", &["--instructions", f.to_str().expect("utf8")]);
+    assert_eq!(bat.len(), 3, "{bat:?}");
+    assert!(bat.iter().all(|s| s["category"] == "table_tennis_bat"));
+}

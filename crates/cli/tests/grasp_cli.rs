@@ -64,7 +64,11 @@ fn grasp_writes_n_grasps_with_qpos_affordance_and_pngs() {
         let png = out_dir.path().join(g["png"].as_str().expect("png name"));
         assert!(std::fs::read(&png).expect("png").starts_with(b"\x89PNG"));
     }
-    let aff = v["affordance"].as_array().expect("affordance");
+    assert_eq!(v["format"], "opendexgrasp.grasps/1");
+    assert_eq!(v["generation"]["instruction"], "pour water from the mug");
+    let aff = v["generation"]["affordance"]
+        .as_array()
+        .expect("affordance");
     assert_eq!(aff.len(), OdgModelConfig::tiny_for_tests().num_points);
     assert!(
         aff.iter()
@@ -283,4 +287,82 @@ fn bad_inputs_get_clear_errors() {
         !r.status.success() && err.contains("another model configuration"),
         "{err}"
     );
+}
+
+/// What `grasp` writes is what `sim eval` and `metrics` read: piped on a pool object (the
+/// file's `object` names it, no `--object` needed) and on a mesh file.
+#[test]
+fn grasp_output_is_read_by_sim_eval_and_metrics() {
+    let d = tempfile::tempdir().expect("tempdir");
+    let mesh = d.path().join("cup.obj");
+    let r = bin()
+        .args(["objects", "export", "cup/001", "--out"])
+        .arg(&mesh)
+        .output()
+        .expect("runs");
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    for (name, object) in [
+        ("pool", "mug/000".to_string()),
+        ("mesh", mesh.display().to_string()),
+    ] {
+        let out = d.path().join(name);
+        let r = grasp(&[
+            "--object",
+            &object,
+            "--instruction",
+            "pick up the cup",
+            "-n",
+            "2",
+            "--png-px",
+            "0",
+            "--out",
+            out.to_str().expect("utf8"),
+        ]);
+        assert!(
+            r.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&r.stderr)
+        );
+        let file = out.join("grasps.json");
+        let sim = bin()
+            .args(["sim", "eval", "--protocol", "paper", "--json", "--grasps"])
+            .arg(&file)
+            .output()
+            .expect("runs");
+        assert!(
+            sim.status.success(),
+            "{name}: sim eval: {}",
+            String::from_utf8_lossy(&sim.stderr)
+        );
+        let doc: serde_json::Value = serde_json::from_slice(&sim.stdout).expect("sim eval JSON");
+        assert_eq!(
+            doc["results"].as_array().expect("results").len(),
+            2,
+            "{name}"
+        );
+        assert!(
+            doc["results"][0]["paper"]["success"].is_boolean(),
+            "{name}: {doc}"
+        );
+        let m = bin()
+            .args(["metrics", "--json", "--grasp"])
+            .arg(&file)
+            .output()
+            .expect("runs");
+        assert!(
+            m.status.success(),
+            "{name}: metrics: {}",
+            String::from_utf8_lossy(&m.stderr)
+        );
+        let doc: serde_json::Value = serde_json::from_slice(&m.stdout).expect("metrics JSON");
+        let grasps = doc["grasps"].as_array().expect("grasps");
+        assert_eq!(grasps.len(), 2, "{name}");
+        assert!(
+            grasps[0]["penetration_depth_cm"]
+                .as_f64()
+                .is_some_and(f64::is_finite),
+            "{name}: {}",
+            grasps[0]
+        );
+    }
 }

@@ -279,7 +279,7 @@ fn bad_inputs_name_the_file_and_the_problem() {
 
     // Missing flags and bad numbers.
     let e = run_err(bin().args(["metrics", "--grasp"]).arg(&good_grasp));
-    assert!(e.contains("--object MESH is required"), "{e}");
+    assert!(e.contains("--object MESH|ID is required"), "{e}");
     let e = run_err(bin().args(["metrics", "--object"]).arg(&cube));
     assert!(e.contains("--grasp GRASP.json is required"), "{e}");
     let e = run_err(

@@ -26,11 +26,18 @@ fn run_ok(args: &[&str]) -> String {
 }
 
 #[test]
-fn list_json_has_40_categories_with_split_and_size_classes() {
+fn list_json_has_the_papers_test_categories_with_split_and_size_classes() {
     let v: serde_json::Value =
         serde_json::from_str(&run_ok(&["objects", "list", "--json"])).unwrap();
     let cats = v["categories"].as_array().unwrap();
-    assert!(cats.len() >= 40, "{} categories", cats.len());
+    assert!(cats.len() >= 86, "{} categories", cats.len());
+    assert_eq!(v["num_test_instances"], 243);
+    assert_eq!(v["num_reserve_instances"], 20);
+    let tested = cats
+        .iter()
+        .filter(|c| c["benchmark_role"].get("test").is_some())
+        .count();
+    assert_eq!(tested, 81, "the paper's 81 test categories");
     for c in cats {
         let name = c["name"].as_str().unwrap();
         assert!(
@@ -73,6 +80,9 @@ fn list_json_has_40_categories_with_split_and_size_classes() {
         "frying_pan",
         "kettle",
         "spray_bottle",
+        "camera",
+        "hair_dryer",
+        "wallet",
     ] {
         assert_eq!(split_of(n), "functional/seen", "{n}");
     }
@@ -93,6 +103,9 @@ fn list_json_has_40_categories_with_split_and_size_classes() {
         "soap",
         "tissue_box",
         "toy_car",
+        "pizza",
+        "keyboard",
+        "toy_plane",
     ] {
         assert_eq!(split_of(n), "non_functional/seen", "{n}");
     }
@@ -243,4 +256,110 @@ fn import_the_omni6dpose_fixture() {
             .check_solid("imported")
             .unwrap();
     }
+}
+
+#[test]
+fn import_gives_same_stem_files_distinct_ids_and_never_overwrites_what_it_did_not_write() {
+    let dir = scratch("import-safety");
+    // Two dataset folders that both call their file mesh.obj.
+    for folder in ["alpha", "beta"] {
+        std::fs::create_dir_all(dir.join(folder)).unwrap();
+        run_ok(&[
+            "objects",
+            "export",
+            if folder == "alpha" {
+                "can/000"
+            } else {
+                "egg/000"
+            },
+            "--out",
+            dir.join(folder).join("mesh.obj").to_str().unwrap(),
+        ]);
+    }
+    let out = dir.join("imported");
+    let import = |mesh: &PathBuf, extra: &[&str]| {
+        let mut c = bin();
+        c.args(["objects", "import", "--mesh"]).arg(mesh);
+        c.args(["--out-dir"]).arg(&out).args(extra);
+        c.output().expect("runs")
+    };
+    let (a, b) = (dir.join("alpha/mesh.obj"), dir.join("beta/mesh.obj"));
+    assert!(import(&a, &[]).status.success());
+    assert!(import(&b, &[]).status.success());
+    assert!(out.join("alpha.obj").is_file() && out.join("beta.obj").is_file());
+    // Again: refused, naming the file, unless --replace.
+    let again = import(&a, &[]);
+    let err = String::from_utf8_lossy(&again.stderr);
+    assert!(
+        !again.status.success() && err.contains("alpha.obj") && err.contains("--replace"),
+        "{err}"
+    );
+    assert!(import(&a, &["--replace"]).status.success());
+    // The source itself is never replaced, even with --replace.
+    let before = std::fs::read(&a).unwrap();
+    let mut c = bin();
+    c.args(["objects", "import", "--mesh"]).arg(&a);
+    c.args(["--id", "mesh", "--replace", "--out-dir"])
+        .arg(dir.join("alpha"));
+    let o = c.output().expect("runs");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("never overwritten"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read(&a).unwrap(),
+        before,
+        "the source is untouched"
+    );
+    // A category given with a space is the pool's name.
+    let v: serde_json::Value = serde_json::from_str(&run_ok(&[
+        "objects",
+        "import",
+        "--mesh",
+        b.to_str().unwrap(),
+        "--category",
+        "Frying pan",
+        "--json",
+    ]))
+    .unwrap();
+    assert_eq!(v[0]["category"], "frying_pan");
+}
+
+#[test]
+fn sheet_writes_a_picture_per_category_and_a_table() {
+    let dir = scratch("sheet");
+    let md = dir.join("sheet.md");
+    let o = bin()
+        .args([
+            "objects",
+            "sheet",
+            "--categories",
+            "mug, Frying pan",
+            "--size",
+            "48",
+            "--out-dir",
+        ])
+        .arg(dir.join("pictures"))
+        .arg("--markdown")
+        .arg(&md)
+        .output()
+        .expect("runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for n in ["mug", "frying_pan"] {
+        let png = std::fs::read(dir.join("pictures").join(format!("{n}.png"))).unwrap();
+        assert!(png.starts_with(b"\x89PNG"), "{n}");
+    }
+    let table = std::fs::read_to_string(&md).unwrap();
+    assert!(table.contains("](pictures/frying_pan.png)"), "{table}");
+    let o = bin()
+        .args(["objects", "sheet", "--categories", "mugg", "--out-dir"])
+        .arg(dir.join("x"))
+        .output()
+        .expect("runs");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("did you mean mug"),
+        "{err}"
+    );
 }

@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// One grasp entry as stored in the file.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GraspEntry {
     /// `[t 3, r6d 6, q 22]`, object frame.
@@ -23,6 +23,13 @@ pub struct GraspEntry {
     /// Optional squeeze target in the same layout.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub squeeze: Option<Vec<f64>>,
+    /// MuJoCo `qpos` of the Shadow Hand for this grasp (written by `grasp`; informative, the
+    /// action is what readers use).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub qpos: Option<Vec<f64>>,
+    /// The grasp's picture, a file name beside the grasp file (written by `grasp`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub png: Option<String>,
 }
 
 /// A file of grasps on one object.
@@ -52,8 +59,36 @@ pub struct GraspFile {
     /// world). Absent means the identity.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub world_from_object_xyz_wxyz: Option<[f64; 7]>,
+    /// How the grasps were generated, when a model made them (`grasp`, `serve`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub generation: Option<Generation>,
     /// The grasps.
     pub grasps: Vec<GraspEntry>,
+}
+
+/// What `grasp` records about a generation: enough to rerun it and to show the model's view.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Generation {
+    /// The instruction the grasps were generated for.
+    pub instruction: String,
+    /// Sampler seed.
+    pub seed: u64,
+    /// The checkpoint folder.
+    pub model: String,
+    /// Whether the paper's squeezing refinement was applied.
+    #[serde(default)]
+    pub squeezed: bool,
+    /// Euler steps of the flow sampler.
+    pub euler_steps: usize,
+    /// Seconds for the model (text encoding, sampling, affordance), not the pictures.
+    pub model_seconds: f64,
+    /// The model's input points `[x, y, z]`, object frame, metres.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub points: Vec<[f32; 3]>,
+    /// Predicted affordance per point, in `points` order, in `[0, 1]`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub affordance: Vec<f32>,
 }
 
 /// A parsed grasp with its optional pregrasp and squeeze.
@@ -77,12 +112,13 @@ impl GraspFile {
             hand: None,
             object_scale: None,
             world_from_object_xyz_wxyz: None,
+            generation: None,
             grasps: grasps
                 .iter()
                 .map(|a| GraspEntry {
                     action: a.to_vec(),
                     pregrasp: None,
-                    squeeze: None,
+                    ..Default::default()
                 })
                 .collect(),
         }
@@ -146,6 +182,52 @@ impl GraspFile {
                     "world_from_object_xyz_wxyz {pose:?} must be finite with a non-zero quaternion"
                 ),
             });
+        }
+        if let Some(g) = &file.generation {
+            let bad = |what: String| CoreError::GraspFile {
+                path: "<input>".into(),
+                reason: what,
+            };
+            if !(g.model_seconds.is_finite() && g.model_seconds >= 0.0) {
+                return Err(bad(format!(
+                    "generation.model_seconds {} is not a non-negative number",
+                    g.model_seconds
+                )));
+            }
+            if !g.affordance.is_empty() && g.affordance.len() != g.points.len() {
+                return Err(bad(format!(
+                    "generation.affordance has {} values for {} points",
+                    g.affordance.len(),
+                    g.points.len()
+                )));
+            }
+            if let Some(i) = g
+                .points
+                .iter()
+                .position(|p| p.iter().any(|v| !v.is_finite()))
+            {
+                return Err(bad(format!("generation.points[{i}] is not finite")));
+            }
+            if let Some(i) = g
+                .affordance
+                .iter()
+                .position(|v| !(v.is_finite() && (0.0..=1.0).contains(v)))
+            {
+                return Err(bad(format!(
+                    "generation.affordance[{i}] = {} is not in [0, 1]",
+                    g.affordance[i]
+                )));
+            }
+        }
+        for (i, g) in file.grasps.iter().enumerate() {
+            if let Some(q) = &g.qpos
+                && let Some(k) = q.iter().position(|v| !v.is_finite())
+            {
+                return Err(CoreError::GraspFile {
+                    path: "<input>".into(),
+                    reason: format!("grasps[{i}].qpos[{k}] is not finite"),
+                });
+            }
         }
         if file.grasps.is_empty() {
             return Err(CoreError::GraspFile {
@@ -228,6 +310,43 @@ mod tests {
         .unwrap_err()
         .to_string();
         assert!(e.contains("extra"), "{e}");
+    }
+
+    #[test]
+    fn a_generated_file_with_its_metadata_reads_back_and_bad_metadata_is_named() {
+        let mut file = GraspFile::from_actions(Some("mug/000".into()), &[]);
+        file.generation = Some(Generation {
+            instruction: "pour water from the mug".into(),
+            seed: 3,
+            model: "models/default".into(),
+            squeezed: false,
+            euler_steps: 10,
+            model_seconds: 0.5,
+            points: vec![[0.0, 0.0, 0.1], [0.0, 0.1, 0.0]],
+            affordance: vec![0.2, 0.9],
+        });
+        let mut v: serde_json::Value = serde_json::to_value(&file).unwrap();
+        v["grasps"] = serde_json::json!([{
+            "action": serde_json::from_str::<serde_json::Value>(&action_json(31)).unwrap(),
+            "qpos": [0.0, 1.0],
+            "png": "grasp_00.png"
+        }]);
+        let text = v.to_string();
+        let (back, parsed) = GraspFile::parse(&text).unwrap();
+        assert_eq!(parsed.len(), 1);
+        assert_eq!(back.generation, file.generation);
+        assert_eq!(back.grasps[0].png.as_deref(), Some("grasp_00.png"));
+        let e = GraspFile::parse(&text.replace("0.9", "1.5"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("generation.affordance[1]"), "{e}");
+        let e = GraspFile::parse(&text.replace("\"png\"", "\"picture\""))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("picture"),
+            "unknown fields are still refused: {e}"
+        );
     }
 
     #[test]

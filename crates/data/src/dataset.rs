@@ -244,6 +244,7 @@ fn split_name(s: Option<odg_objects::Split>) -> String {
         Some(odg_objects::Split::Train) => "train",
         Some(odg_objects::Split::Test) => "test",
         Some(odg_objects::Split::UnseenReserve) => "unseen_reserve",
+        Some(odg_objects::Split::Reserve) => "reserve",
         None => "unknown",
     }
     .to_string()

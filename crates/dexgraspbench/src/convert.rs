@@ -55,6 +55,7 @@ pub fn records_to_grasp_files(
                         hand: Some(hand_mjcf.display().to_string()),
                         object_scale: Some(r.obj_scale),
                         world_from_object_xyz_wxyz: Some(r.obj_pose),
+                        generation: None,
                         grasps: Vec::new(),
                     },
                 });
@@ -68,6 +69,7 @@ pub fn records_to_grasp_files(
             action: action(&r.grasp_qpos),
             pregrasp: Some(action(&r.pregrasp_qpos)),
             squeeze: Some(action(&r.squeeze_qpos)),
+            ..Default::default()
         });
     }
     groups

@@ -5,9 +5,9 @@ use std::path::PathBuf;
 /// Everything that can go wrong in `odg-eval`.
 #[derive(Debug, thiserror::Error)]
 pub enum EvalError {
-    /// The split name is not one of the five accepted ones. Fix: pass one of them.
+    /// The split name is not one of the six accepted ones. Fix: pass one of them.
     #[error(
-        "unknown split {0:?}: expected func-seen, func-unseen, nonfunc-seen, nonfunc-unseen or all"
+        "unknown split {0:?}: expected func-seen, func-unseen, nonfunc-seen, nonfunc-unseen, all or reserve"
     )]
     UnknownSplit(String),
     /// A file could not be read or written. Fix: check the path and permissions.

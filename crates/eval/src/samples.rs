@@ -23,11 +23,15 @@ pub enum SplitSel {
     FuncUnseen,
     NonfuncSeen,
     NonfuncUnseen,
+    /// Every test instance of the four splits.
     All,
+    /// The real-robot reserve instances ([`Split::Reserve`]) instead of the test instances:
+    /// reported in the groups of their categories.
+    Reserve,
 }
 
 impl SplitSel {
-    /// Parses `func-seen`, `func-unseen`, `nonfunc-seen`, `nonfunc-unseen`, `all`.
+    /// Parses `func-seen`, `func-unseen`, `nonfunc-seen`, `nonfunc-unseen`, `all`, `reserve`.
     pub fn try_parse(s: &str) -> Result<Self> {
         Ok(match s {
             "func-seen" => SplitSel::FuncSeen,
@@ -35,6 +39,7 @@ impl SplitSel {
             "nonfunc-seen" => SplitSel::NonfuncSeen,
             "nonfunc-unseen" => SplitSel::NonfuncUnseen,
             "all" => SplitSel::All,
+            "reserve" => SplitSel::Reserve,
             _ => return Err(EvalError::UnknownSplit(s.into())),
         })
     }
@@ -42,7 +47,7 @@ impl SplitSel {
     /// Whether a category of this group is selected.
     pub fn contains(self, group: Group) -> bool {
         match self {
-            SplitSel::All => true,
+            SplitSel::All | SplitSel::Reserve => true,
             SplitSel::FuncSeen => {
                 group
                     == Group {
@@ -273,8 +278,8 @@ pub fn read_instructions(path: &Path, pool: &ObjectPool) -> Result<Vec<CategoryI
     Ok(out)
 }
 
-/// The samples: every test instance of every selected category × that category's
-/// instructions, in pool order (categories, then instances, then instructions).
+/// The samples: every test instance (with [`SplitSel::Reserve`]: every reserve instance) of
+/// every selected category × that category's instructions, in pool order (categories, then instances, then instructions).
 pub fn build_samples(
     pool: &ObjectPool,
     split: SplitSel,
@@ -292,7 +297,12 @@ pub fn build_samples(
             .filter(|p| p.role == PartRole::Avoid)
             .map(|p| p.name.clone())
             .collect();
-        for inst in c.instances.iter().filter(|i| i.split == Split::Test) {
+        let wanted = if split == SplitSel::Reserve {
+            Split::Reserve
+        } else {
+            Split::Test
+        };
+        for inst in c.instances.iter().filter(|i| i.split == wanted) {
             for ins in instructions.iter().filter(|i| i.category == c.name) {
                 out.push(Sample {
                     key: format!("{}|{}", inst.id, ins.instruction),
@@ -324,10 +334,14 @@ mod tests {
                 .filter(|s| s.category == c.name)
                 .map(|s| s.object_id.as_str())
                 .collect();
+            let expected = match c.benchmark_role {
+                odg_objects::BenchmarkRole::Test { .. } => 3,
+                _ => 0,
+            };
             assert_eq!(
                 n_inst.len(),
-                3,
-                "category {} should contribute its 3 test instances",
+                expected,
+                "category {} should contribute {expected} test instances",
                 c.name
             );
         }

@@ -262,7 +262,7 @@ pub fn format_id(category: &str, index: usize) -> String {
 }
 
 impl ObjectPool {
-    /// The built-in pool with default settings (44 categories × 12 instances, seed 0).
+    /// The built-in pool with default settings (every built-in category × 12 instances, seed 0).
     pub fn builtin() -> ObjectPool {
         ObjectPool::try_builtin(PoolConfig::default()).expect("default pool settings are valid")
     }

@@ -4,7 +4,9 @@
 use odg_core::math::Point3;
 use odg_objects::asset::max_diagonal_of_points;
 use odg_objects::validate::{check_closed_manifold, connected_components};
-use odg_objects::{Exposure, Functionality, ObjectPool, PoolConfig, SizeClass, Split};
+use odg_objects::{
+    BenchmarkRole, Exposure, Functionality, ObjectPool, PoolConfig, SizeClass, Split,
+};
 use rayon::prelude::*;
 
 #[test]
@@ -37,13 +39,13 @@ fn metadata_is_deterministic_and_independent_of_thread_count() {
     assert_eq!(a.categories(), b.categories());
 }
 
-/// Every default instance (44 × 12): closed, edge-manifold, outward (positive volume), one
+/// Every default instance (every category × 12): closed, edge-manifold, outward (positive volume), one
 /// connected piece, a label on every face, and faces for every part.
 #[test]
 fn every_builtin_instance_is_watertight_connected_and_fully_labelled() {
     let pool = ObjectPool::builtin();
     let ids = pool.ids();
-    assert!(ids.len() >= 40 * 12, "{} instances", ids.len());
+    assert!(ids.len() >= 86 * 12, "{} instances", ids.len());
     let failures: Vec<String> = ids
         .par_iter()
         .filter_map(|id| {
@@ -105,54 +107,128 @@ fn geometry_crate_sees_the_meshes_as_solids() {
 }
 
 #[test]
-fn required_categories_exist_with_their_split() {
+fn the_papers_81_test_categories_exist_with_their_split() {
+    use odg_objects::split::paper;
     let pool = ObjectPool::builtin();
-    let expect = |names: &str, f: Functionality, e: Exposure| {
-        for n in names.split(',').map(str::trim) {
+    let expect = |names: &[&str], f: Functionality, e: Exposure| {
+        for n in names {
             let c = pool.category(n).unwrap_or_else(|e| panic!("{n}: {e}"));
             assert_eq!((c.functionality, c.exposure), (f, e), "{n}");
+            assert!(
+                matches!(c.benchmark_role, BenchmarkRole::Test { .. }),
+                "{n}: {:?}",
+                c.benchmark_role
+            );
         }
     };
     use Exposure::*;
     use Functionality::*;
-    expect(
-        "bottle, bowl, brush, can, hammer, knife, mug, scissors, teapot, toothbrush, screwdriver, spatula, frying_pan, kettle, spray_bottle",
-        Functional,
-        Seen,
-    );
-    expect("spoon, cup, dumbbell, spanner, whistle", Functional, Unseen);
-    expect(
-        "banana, ball, box, egg, lemon, orange, pear, carrot, donut, book, soap, tissue_box, toy_car",
-        NonFunctional,
-        Seen,
-    );
-    expect(
-        "chili, umbrella, frisbee, chicken_leg, toy_animal",
-        NonFunctional,
-        Unseen,
-    );
-    assert!(pool.categories().len() >= 40);
+    expect(&paper::FUNCTIONAL_SEEN, Functional, Seen);
+    expect(&paper::FUNCTIONAL_UNSEEN, Functional, Unseen);
+    expect(&paper::NON_FUNCTIONAL_SEEN, NonFunctional, Seen);
+    expect(&paper::NON_FUNCTIONAL_UNSEEN, NonFunctional, Unseen);
+    for n in paper::REAL_ROBOT_CATEGORIES {
+        let c = pool.category(n).unwrap_or_else(|e| panic!("{n}: {e}"));
+        assert_eq!(
+            c.exposure, Unseen,
+            "{n}: real-robot objects are never trained on"
+        );
+        assert_eq!(c.benchmark_role, BenchmarkRole::RealRobot, "{n}");
+    }
+    // The paper's pool has 105 categories of which 81 are tested; ours keeps the rest as
+    // training variety.
+    assert!(pool.categories().len() >= 86, "{}", pool.categories().len());
     assert!(pool.categories().iter().all(|c| c.instances.len() >= 12));
+    let names: std::collections::BTreeSet<&str> =
+        pool.categories().iter().map(|c| c.name.as_str()).collect();
+    assert_eq!(
+        names.len(),
+        pool.categories().len(),
+        "category names are unique"
+    );
+}
+
+/// The test split is the paper's: 25 / 5 / 46 / 5 categories, 3 instances each (243); the
+/// real-robot objects are in the reserve split; no held-out instance is trainable.
+#[test]
+fn splits_are_the_papers_and_keep_held_out_instances_out_of_training() {
+    let pool = ObjectPool::builtin();
+    let mut test_categories = std::collections::BTreeMap::new();
+    let (mut test_instances, mut reserve_instances) = (0, 0);
+    for c in pool.categories() {
+        let count = |s: Split| c.instances.iter().filter(|i| i.split == s).count();
+        let (tests, reserves, train) = (
+            count(Split::Test),
+            count(Split::Reserve),
+            c.instances
+                .iter()
+                .filter(|i| i.split.is_trainable())
+                .count(),
+        );
+        test_instances += tests;
+        reserve_instances += reserves;
+        match c.benchmark_role {
+            BenchmarkRole::Test { real_robot } => {
+                assert_eq!(tests, 3, "{}: {tests} test instances", c.name);
+                assert_eq!(reserves, usize::from(real_robot), "{}", c.name);
+                *test_categories
+                    .entry((c.functionality == Functionality::Functional, c.exposure))
+                    .or_insert(0) += 1;
+            }
+            BenchmarkRole::TrainOnly => {
+                assert_eq!((tests, reserves), (0, 0), "{}", c.name);
+                assert_eq!(
+                    c.exposure,
+                    Exposure::Seen,
+                    "{}: train-only must be seen",
+                    c.name
+                );
+            }
+            BenchmarkRole::RealRobot => assert_eq!((tests, reserves), (0, 3), "{}", c.name),
+        }
+        match c.exposure {
+            Exposure::Unseen => assert_eq!(train, 0, "{}: unseen categories never train", c.name),
+            Exposure::Seen => assert_eq!(train, c.instances.len() - tests - reserves, "{}", c.name),
+        }
+        for i in &c.instances {
+            if matches!(i.split, Split::Test | Split::Reserve | Split::UnseenReserve) {
+                assert!(!i.split.is_trainable(), "{}", i.id);
+                assert!(
+                    !i.representative,
+                    "{}: a held-out instance is no representative",
+                    i.id
+                );
+            }
+        }
+    }
+    let at = |f: bool, e: Exposure| test_categories.get(&(f, e)).copied().unwrap_or(0);
+    assert_eq!(
+        [
+            at(true, Exposure::Seen),
+            at(true, Exposure::Unseen),
+            at(false, Exposure::Seen),
+            at(false, Exposure::Unseen)
+        ],
+        [25, 5, 46, 5]
+    );
+    assert_eq!(test_instances, 243);
+    assert_eq!(reserve_instances, 5 * 3 + 5);
 }
 
 #[test]
-fn splits_hold_out_three_test_instances_and_keep_unseen_out_of_training() {
+fn every_instance_has_a_hand_sized_extent() {
+    // From a 2 cm candy to a 40 cm frying pan: the hand must be able to hold it somewhere.
     let pool = ObjectPool::builtin();
     for c in pool.categories() {
-        let tests = c
-            .instances
-            .iter()
-            .filter(|i| i.split == Split::Test)
-            .count();
-        assert_eq!(tests, 3, "{}: {tests} test instances", c.name);
-        let train = c
-            .instances
-            .iter()
-            .filter(|i| i.split.is_trainable())
-            .count();
-        match c.exposure {
-            Exposure::Unseen => assert_eq!(train, 0, "{}: unseen categories never train", c.name),
-            Exposure::Seen => assert_eq!(train, c.instances.len() - 3, "{}", c.name),
+        for i in &c.instances {
+            let smallest = i.extents_m.iter().copied().fold(f64::INFINITY, f64::min);
+            assert!(
+                (0.03..=0.50).contains(&i.max_diagonal_m) && smallest >= 0.005,
+                "{}: diagonal {:.3} m, extents {:?}",
+                i.id,
+                i.max_diagonal_m,
+                i.extents_m
+            );
         }
     }
 }
@@ -369,10 +445,14 @@ fn bad_ids_and_settings_are_errors() {
         pool.info("mug/x1"),
         Err(odg_objects::ObjectsError::BadId { .. })
     ));
-    assert!(matches!(
-        pool.info("teacup/001"),
-        Err(odg_objects::ObjectsError::UnknownCategory { .. })
-    ));
+    let e = pool.info("teacup/001").unwrap_err();
+    assert!(
+        matches!(e, odg_objects::ObjectsError::UnknownCategory { .. })
+            && e.to_string().contains("did you mean")
+            && e.to_string().contains("teapot"),
+        "{e}"
+    );
+    assert_eq!(pool.info("Frying pan/001").unwrap().id, "frying_pan/001");
     assert!(matches!(
         pool.info("mug/012"),
         Err(odg_objects::ObjectsError::NoSuchInstance { .. })

@@ -278,7 +278,10 @@ pub fn run_pair<K: Kinematics>(
     let train_ids: Vec<String> = pair
         .instance_ids
         .iter()
-        .filter(|id| pool.info(id).is_ok_and(|i| i.split != Split::Test))
+        .filter(|id| {
+            pool.info(id)
+                .is_ok_and(|i| !matches!(i.split, Split::Test | Split::Reserve))
+        })
         .cloned()
         .collect();
     let mut targets: Vec<String> = train_ids

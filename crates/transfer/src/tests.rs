@@ -19,7 +19,7 @@ fn pair(pool: &ObjectPool, category: &str) -> odg_objects::CategorySizePair {
 fn train_ids(pool: &ObjectPool, p: &odg_objects::CategorySizePair) -> Vec<String> {
     p.instance_ids
         .iter()
-        .filter(|id| pool.info(id).unwrap().split != Split::Test)
+        .filter(|id| !matches!(pool.info(id).unwrap().split, Split::Test | Split::Reserve))
         .cloned()
         .collect()
 }

@@ -57,7 +57,8 @@ struct RunArgs {
     /// affopt only: Adam steps per grasp at most (default 300, the paper's).
     #[arg(long)]
     affopt_steps: Option<usize>,
-    /// func-seen, func-unseen, nonfunc-seen, nonfunc-unseen or all.
+    /// func-seen, func-unseen, nonfunc-seen, nonfunc-unseen, all (the paper's 81 test categories,
+    /// 3 instances each), or reserve (the paper's real-robot objects, which no model trains on).
     #[arg(long, default_value = "all")]
     split: String,
     /// Grasps per sample (the paper: 10).
@@ -97,6 +98,11 @@ struct RunArgs {
     /// Side of the six views sent to the judge, pixels.
     #[arg(long, default_value_t = odg_eval::judge::JUDGE_VIEW_PX)]
     vlm_view_px: u32,
+    /// Print the samples the flags select (one JSON line each: key, object, category, group,
+    /// instruction) and a count per group and instance on stderr, then stop: no model, no
+    /// simulation, no --out needed.
+    #[arg(long)]
+    list_samples: bool,
 }
 
 /// The VLM judge of `--vlm-judge` (flags, else the annotator's environment variables).
@@ -185,11 +191,50 @@ pub fn run(a: Args) -> Result<()> {
     }
 }
 
+/// `--list-samples`: the samples on stdout, the counts on stderr.
+fn list_samples(samples: &[Sample], split: &str) -> Result<()> {
+    use std::collections::{BTreeMap, BTreeSet};
+    use std::io::Write;
+    let mut stdout = std::io::stdout().lock();
+    let mut per_group: BTreeMap<&str, (BTreeSet<&str>, BTreeSet<&str>, usize)> = BTreeMap::new();
+    for s in samples {
+        let line = serde_json::json!({
+            "key": s.key,
+            "object": s.object_id,
+            "category": s.category,
+            "group": s.group.name(),
+            "instruction": s.instruction,
+        });
+        writeln!(stdout, "{line}").context("writing to stdout")?;
+        let e = per_group.entry(s.group.name()).or_default();
+        e.0.insert(&s.category);
+        e.1.insert(&s.object_id);
+        e.2 += 1;
+    }
+    let instances: BTreeSet<&str> = samples.iter().map(|s| s.object_id.as_str()).collect();
+    eprintln!(
+        "{} samples on {} instances (--split {split}):",
+        samples.len(),
+        instances.len()
+    );
+    for (group, (cats, objects, n)) in &per_group {
+        eprintln!(
+            "  {group:<15} {:>3} categories {:>4} instances {:>5} samples",
+            cats.len(),
+            objects.len(),
+            n
+        );
+    }
+    Ok(())
+}
+
 fn evaluate(a: RunArgs) -> Result<()> {
-    let Some(out) = a.out.clone() else {
-        bail!("--out DIR is required (results.jsonl and run.json are written there)");
-    };
     let split = SplitSel::try_parse(&a.split).context("--split")?;
+    let out = match a.out.clone() {
+        Some(out) => out,
+        None if a.list_samples => PathBuf::new(),
+        None => bail!("--out DIR is required (results.jsonl and run.json are written there)"),
+    };
     if a.trials == 0 || a.trials > 256 {
         bail!("--trials {}: expected 1 to 256 grasps per sample", a.trials);
     }
@@ -216,6 +261,9 @@ fn evaluate(a: RunArgs) -> Result<()> {
             "no test samples for --split {} with these instructions (their categories are outside the split)",
             a.split
         );
+    }
+    if a.list_samples {
+        return list_samples(&samples, &a.split);
     }
     let squeeze = !a.no_squeeze;
     let judge = make_judge(&a)?;

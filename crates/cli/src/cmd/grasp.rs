@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, bail};
-use serde::Serialize;
+use odg_core::grasp_file::{Generation, GraspEntry, GraspFile};
 
 /// Flags of `grasp`.
 #[derive(clap::Args, Debug)]
@@ -42,35 +42,6 @@ pub struct Args {
     /// Side of each grasp PNG in pixels (0: no PNGs).
     #[arg(long, default_value_t = 256)]
     png_px: u32,
-}
-
-#[derive(Serialize)]
-struct GraspOut {
-    /// 31-D action `[t 3, rot6d 6, q 22]`.
-    action: Vec<f64>,
-    /// MuJoCo qpos of the Shadow Hand (qpos0 with the 22 joints written).
-    qpos: Vec<f64>,
-    /// PNG file name, when written.
-    png: Option<String>,
-}
-
-#[derive(Serialize)]
-struct Output {
-    format: &'static str,
-    object: String,
-    instruction: String,
-    seed: u64,
-    model: String,
-    /// `object` or `base`.
-    frame: &'static str,
-    squeezed: bool,
-    euler_steps: usize,
-    /// Seconds for the model (text encoding, sampling, affordance), not the pictures.
-    model_seconds: f64,
-    grasps: Vec<GraspOut>,
-    /// The model's points `[x, y, z]` (object frame) and affordance per point.
-    points: Vec<[f32; 3]>,
-    affordance: Vec<f32>,
 }
 
 /// Runs `grasp`.
@@ -136,32 +107,45 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             Some(t) => odg_infer::to_frame(&g, t)?,
             None => g,
         };
-        grasps.push(GraspOut {
+        grasps.push(GraspEntry {
             action: g.to_vec(),
-            qpos,
+            qpos: Some(qpos),
             png,
+            ..Default::default()
         });
     }
-    let out = Output {
-        format: "opendexgrasp-generated-grasps-v1",
-        object: object.id.clone(),
-        instruction: a.instruction.clone(),
-        seed: a.seed,
-        model: model_dir.display().to_string(),
-        frame: if base_from_object.is_some() {
-            "base"
+    // The one grasp file every command reads (`sim eval`, `metrics`, `peer export`, the
+    // viewer): the object as given (a pool id, or the mesh path), the generation's record.
+    let out = GraspFile {
+        format: Some(GraspFile::FORMAT.into()),
+        object: Some(if as_path.is_file() {
+            as_path.display().to_string()
         } else {
-            "object"
-        },
-        squeezed: a.squeeze,
-        euler_steps: generator.checkpoint.config.flow.num_euler_steps,
-        model_seconds,
+            object.id.clone()
+        }),
+        frame: Some(
+            if base_from_object.is_some() {
+                "base"
+            } else {
+                "object"
+            }
+            .into(),
+        ),
+        generation: Some(Generation {
+            instruction: a.instruction.clone(),
+            seed: a.seed,
+            model: model_dir.display().to_string(),
+            squeezed: a.squeeze,
+            euler_steps: generator.checkpoint.config.flow.num_euler_steps,
+            model_seconds,
+            points: object.points.iter().map(|p| [p[0], p[1], p[2]]).collect(),
+            affordance: generated.affordance,
+        }),
         grasps,
-        points: object.points.iter().map(|p| [p[0], p[1], p[2]]).collect(),
-        affordance: generated.affordance,
+        ..Default::default()
     };
     let path = a.out.join("grasps.json");
-    std::fs::write(&path, serde_json::to_string_pretty(&out)?)
+    out.write(&path)
         .with_context(|| format!("writing {}", path.display()))?;
     println!(
         "{} grasps for {:?} on {} in {:.3} s (model) -> {}",

@@ -42,9 +42,11 @@ enum Sub {
 /// Options shared by `metrics` and `metrics bench`.
 #[derive(clap::Args, Debug, Clone)]
 struct ObjectArgs {
-    /// The object mesh (.obj, .ply, .stl, .glb, .gltf), metres, in the frame of the grasps.
-    #[arg(long, value_name = "MESH")]
-    object: Option<PathBuf>,
+    /// The object: a mesh file (.obj, .ply, .stl, .glb, .gltf; metres, in the frame of the
+    /// grasps) or a built-in pool id (`mug/003`, meshed with its part labels). Default: the
+    /// grasp file's `object` field.
+    #[arg(long, value_name = "MESH|ID")]
+    object: Option<String>,
     /// Object name in the contact text. Default: the file stem, or the folder name when the
     /// stem is a generic one (textured_simple_reoriented, textured, model, mesh).
     #[arg(long)]
@@ -146,14 +148,36 @@ fn metrics_config(o: &ObjectArgs) -> Result<MetricsConfig> {
     })
 }
 
-/// Loads, optionally welds, checks and voxelises the object.
-fn load_object(o: &ObjectArgs, config: &MetricsConfig) -> Result<(PathBuf, MetricsObject)> {
-    let Some(path) = o.object.clone() else {
-        bail!("--object MESH is required (an .obj, .ply, .stl, .glb or .gltf file in metres)");
+/// Loads, optionally welds, checks and voxelises the object: `object` (the flag, else the
+/// grasp file's field) is a mesh file or a built-in pool id.
+fn load_object(
+    o: &ObjectArgs,
+    from_grasp_file: Option<&str>,
+    config: &MetricsConfig,
+) -> Result<(PathBuf, MetricsObject)> {
+    let Some(given) = o.object.as_deref().or(from_grasp_file) else {
+        bail!(
+            "--object MESH|ID is required (a .obj, .ply, .stl, .glb or .gltf file in metres, or a built-in id such as mug/003)"
+        );
     };
-    let loaded = odg_geom::io::load_mesh_with_parts(&path).context("loading the object mesh")?;
-    let mut mesh: Mesh = loaded.mesh;
-    let mut parts = loaded.parts;
+    let path = PathBuf::from(given);
+    let (mut mesh, mut parts, default_name): (Mesh, _, String) = if path.is_file() {
+        let loaded =
+            odg_geom::io::load_mesh_with_parts(&path).context("loading the object mesh")?;
+        (loaded.mesh, loaded.parts, default_object_name(&path))
+    } else if given.contains('/') && !given.contains('.') {
+        let pool = odg_objects::ObjectPool::builtin();
+        let asset = pool.asset(given).with_context(|| {
+            format!("--object {given:?}: neither a mesh file nor a built-in pool id (see `opendexgrasp objects list`)")
+        })?;
+        let labels = odg_geom::parts::PartLabels {
+            names: asset.parts.iter().map(|p| p.name.clone()).collect(),
+            face_part: asset.face_parts.clone(),
+        };
+        (asset.mesh, Some(labels), asset.category.clone())
+    } else {
+        bail!("--object {given:?}: no such mesh file (and not a built-in id such as mug/003)");
+    };
     if let Some(mm) = o.weld_mm {
         let w = weld_vertices(&mesh, mm * 1e-3).with_context(|| format!("--weld-mm {mm}"))?;
         if w.removed_faces > 0 {
@@ -162,8 +186,8 @@ fn load_object(o: &ObjectArgs, config: &MetricsConfig) -> Result<(PathBuf, Metri
         }
         mesh = w.mesh;
     }
-    let name = o.name.clone().unwrap_or_else(|| default_object_name(&path));
-    let object = MetricsObject::try_new(&mesh, &path.display().to_string(), parts, config.voxel_size_m)
+    let name = o.name.clone().unwrap_or(default_name);
+    let object = MetricsObject::try_new(&mesh, given, parts, config.voxel_size_m)
         .context("the object must be a closed solid for inside tests and volumes (try --weld-mm 0.01 for a soup)")?;
     Ok((path, MetricsObject { name, ..object }))
 }
@@ -276,7 +300,7 @@ fn evaluate(args: EvalArgs) -> Result<()> {
             grasp_path.display()
         );
     }
-    let (object_path, object) = load_object(&args.object, &config)?;
+    let (object_path, object) = load_object(&args.object, file.object.as_deref(), &config)?;
     let hand = MetricsHand::try_new(args.object.keypoints)?;
     let mut reports = Vec::with_capacity(grasps.len());
     for (index, g) in grasps.iter().enumerate() {

@@ -1,10 +1,12 @@
-//! `opendexgrasp objects`: the built-in procedural object pool (`list`, `show`, `export`),
+//! `opendexgrasp objects`: the built-in procedural object pool (`list`, `show`, `sheet`, `export`),
 //! importers (`import`) and the meshing benchmark (`bench`).
 
 use anyhow::{Context, bail};
 use clap::Subcommand;
 use odg_objects::import::{ImportConfig, ImportTarget, Units};
-use odg_objects::{Exposure, Functionality, ObjectAsset, ObjectPool, PoolConfig};
+use odg_objects::{
+    BenchmarkRole, Exposure, Functionality, ObjectAsset, ObjectPool, PoolConfig, Split,
+};
 use serde::Serialize;
 use std::path::PathBuf;
 
@@ -56,6 +58,40 @@ enum ObjectsCommand {
         /// Print JSON.
         #[arg(long)]
         json: bool,
+        /// Also write its front, side and top views side by side (part colours) to this PNG.
+        #[arg(long)]
+        png: Option<PathBuf>,
+    },
+    /// A contact sheet: one instance per category (its first test instance, else its first),
+    /// front, side and top views, one PNG per category in `--out-dir` and a markdown table
+    /// (`--markdown`) that shows them under their names.
+    Sheet {
+        /// Categories (comma-separated) or `all`.
+        #[arg(long, default_value = "all")]
+        categories: String,
+        /// Folder for `<category>.png`.
+        #[arg(long)]
+        out_dir: PathBuf,
+        /// Write a markdown table of the pictures here (image links relative to its folder).
+        #[arg(long)]
+        markdown: Option<PathBuf>,
+        /// Pixels per view.
+        #[arg(long, default_value_t = 160)]
+        size: u32,
+        #[command(flatten)]
+        pool: PoolArgs,
+    },
+    /// How far apart each category's instances are: the mean and the smallest pairwise
+    /// Chamfer distance between instances over their mean diagonal (meshes every instance).
+    Spread {
+        /// Categories (comma-separated) or `all`.
+        #[arg(long, default_value = "all")]
+        categories: String,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+        #[command(flatten)]
+        pool: PoolArgs,
     },
     /// Write an instance's mesh (`.obj` with part groups, or `.ply`) and a `.parts.json` sidecar.
     Export {
@@ -85,9 +121,17 @@ enum ObjectsCommand {
         /// With --mesh: units of the file (auto, m, cm, mm).
         #[arg(long, requires = "mesh", default_value = "auto")]
         units: String,
-        /// Write each imported solid as `<dir>/<id>.obj` (+ sidecar).
+        /// With --mesh: the id to record (default: the file stem, or the folder's name when the
+        /// stem names no object: `mesh`, `model`, `textured`, ...).
+        #[arg(long, requires = "mesh")]
+        id: Option<String>,
+        /// Write each imported solid as `<dir>/<id>.obj` (+ `.parts.json` sidecar). An existing
+        /// file there is refused unless --replace is given; a source file is never overwritten.
         #[arg(long)]
         out_dir: Option<PathBuf>,
+        /// Replace existing outputs in --out-dir (never a file being imported).
+        #[arg(long, requires = "out_dir")]
+        replace: bool,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -102,7 +146,24 @@ enum ObjectsCommand {
 pub fn run(args: Args) -> anyhow::Result<()> {
     match args.command {
         ObjectsCommand::List { pool, json } => list(&pool, json),
-        ObjectsCommand::Show { id, pool, json } => show(&pool, &id, json),
+        ObjectsCommand::Show {
+            id,
+            pool,
+            json,
+            png,
+        } => show(&pool, &id, json, png.as_deref()),
+        ObjectsCommand::Spread {
+            categories,
+            json,
+            pool,
+        } => spread(&pool, &categories, json),
+        ObjectsCommand::Sheet {
+            categories,
+            out_dir,
+            markdown,
+            size,
+            pool,
+        } => sheet(&pool, &categories, &out_dir, markdown.as_deref(), size),
         ObjectsCommand::Export { id, out, pool } => export(&pool, &id, &out),
         ObjectsCommand::Import {
             manifest,
@@ -110,11 +171,30 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             mesh,
             category,
             units,
+            id,
             out_dir,
+            replace,
             json,
-        } => import(manifest, omni6dpose, mesh, &category, &units, out_dir, json),
+        } => import(
+            manifest,
+            omni6dpose,
+            mesh,
+            &category,
+            &units,
+            id,
+            out_dir.map(|dir| (dir, replace)),
+            json,
+        ),
         ObjectsCommand::Bench { pool } => bench(&pool),
     }
+}
+
+fn count_split(pool: &ObjectPool, split: Split) -> usize {
+    pool.categories()
+        .iter()
+        .flat_map(|c| &c.instances)
+        .filter(|i| i.split == split)
+        .count()
 }
 
 fn split_name(f: Functionality, e: Exposure) -> &'static str {
@@ -134,6 +214,10 @@ struct ListJson<'a> {
     size_class_rule: SizeRuleJson,
     num_categories: usize,
     num_category_size_pairs: usize,
+    /// Instances in the test split (the paper's: 243).
+    num_test_instances: usize,
+    /// Instances in the real-robot reserve split.
+    num_reserve_instances: usize,
     categories: &'a [odg_objects::CategoryInfo],
 }
 
@@ -159,19 +243,28 @@ fn list(args: &PoolArgs, json: bool) -> anyhow::Result<()> {
             },
             num_categories: pool.categories().len(),
             num_category_size_pairs: pool.pairs().len(),
+            num_test_instances: count_split(&pool, Split::Test),
+            num_reserve_instances: count_split(&pool, Split::Reserve),
             categories: pool.categories(),
         };
         println_checked(&serde_json::to_string_pretty(&out)?)?;
         return Ok(());
     }
     let mut s = format!(
-        "{} categories × {} instances (seed {}), {} category-size pairs\n{:<18} {:<22} {:>7} {:>6}  {:<22} representatives\n",
+        "{} categories × {} instances (seed {}), {} category-size pairs; {} test categories, {} test instances, {} reserve instances\n{:<18} {:<22} {:<13} {:>7} {:>6}  {:<22} representatives\n",
         pool.categories().len(),
         cfg.instances_per_category,
         cfg.seed,
         pool.pairs().len(),
+        pool.categories()
+            .iter()
+            .filter(|c| matches!(c.benchmark_role, BenchmarkRole::Test { .. }))
+            .count(),
+        count_split(&pool, Split::Test),
+        count_split(&pool, Split::Reserve),
         "category",
         "split",
+        "benchmark",
         "σ(cm)",
         "sizes",
         "parts"
@@ -184,9 +277,15 @@ fn list(args: &PoolArgs, json: bool) -> anyhow::Result<()> {
             .map(|p| format!("{}={}", p.size_class.as_str(), p.representative_id))
             .collect();
         s.push_str(&format!(
-            "{:<18} {:<22} {:>7.2} {:>6}  {:<22} {}\n",
+            "{:<18} {:<22} {:<13} {:>7.2} {:>6}  {:<22} {}\n",
             c.name,
             split_name(c.functionality, c.exposure),
+            match c.benchmark_role {
+                BenchmarkRole::Test { real_robot: false } => "test",
+                BenchmarkRole::Test { real_robot: true } => "test+reserve",
+                BenchmarkRole::TrainOnly => "train only",
+                BenchmarkRole::RealRobot => "reserve",
+            },
             c.diagonal_std_m * 100.0,
             c.size_class_count,
             parts.join(","),
@@ -231,12 +330,170 @@ struct MeshJson {
     watertight: bool,
 }
 
-fn show(args: &PoolArgs, id: &str, json: bool) -> anyhow::Result<()> {
+/// Front, side and top views of `asset` in its part colours, side by side.
+fn three_views(asset: &ObjectAsset, size_px: u32) -> anyhow::Result<odg_render::Image> {
+    let config = odg_render::RenderConfig {
+        size_px,
+        ..odg_render::RenderConfig::default()
+    };
+    config.validate().context("--size")?;
+    let coloured = [odg_render::ColouredMesh {
+        mesh: &asset.mesh,
+        face_colours: asset.face_colours(),
+    }];
+    let views = odg_render::ObjectView::ALL
+        .iter()
+        .map(|v| odg_render::object_view(&coloured, *v, &config))
+        .collect::<Result<Vec<_>, _>>()
+        .with_context(|| format!("rendering {}", asset.id))?;
+    odg_render::Image::tile(&views, 3, 2, config.background_rgb).context("tiling the three views")
+}
+
+/// The categories named by a `--categories` value (`all`, or names separated by commas).
+fn category_names(pool: &ObjectPool, categories: &str) -> anyhow::Result<Vec<String>> {
+    if categories == "all" {
+        return Ok(pool.categories().iter().map(|c| c.name.clone()).collect());
+    }
+    let mut v = Vec::new();
+    for n in categories
+        .split(',')
+        .map(str::trim)
+        .filter(|n| !n.is_empty())
+    {
+        v.push(pool.category(n).context("--categories")?.name.clone());
+    }
+    if v.is_empty() {
+        bail!("--categories {categories:?}: no category named");
+    }
+    Ok(v)
+}
+
+fn spread(args: &PoolArgs, categories: &str, json: bool) -> anyhow::Result<()> {
+    let pool = args.pool()?;
+    let names = category_names(&pool, categories)?;
+    let bar = indicatif::ProgressBar::new(names.len() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} categories  {msg}")
+            .expect("template is valid"),
+    );
+    let mut rows = Vec::with_capacity(names.len());
+    for name in &names {
+        bar.set_message(name.clone());
+        rows.push(
+            odg_objects::variation::category_spread(&pool, name)
+                .with_context(|| format!("measuring the spread of {name}"))?,
+        );
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    if json {
+        return println_checked(&serde_json::to_string_pretty(&rows)?);
+    }
+    let mut s = format!(
+        "{:<18} {:>9} {:>16} {:>14}\n",
+        "category", "instances", "mean Chamfer/d", "closest pair"
+    );
+    for r in &rows {
+        s.push_str(&format!(
+            "{:<18} {:>9} {:>16.3} {:>14.3}\n",
+            r.category, r.instances, r.mean_relative_chamfer, r.min_relative_chamfer
+        ));
+    }
+    print_checked(&s)
+}
+
+fn sheet(
+    args: &PoolArgs,
+    categories: &str,
+    out_dir: &std::path::Path,
+    markdown: Option<&std::path::Path>,
+    size_px: u32,
+) -> anyhow::Result<()> {
+    let pool = args.pool()?;
+    let names: Vec<String> = if categories == "all" {
+        pool.categories().iter().map(|c| c.name.clone()).collect()
+    } else {
+        let mut v = Vec::new();
+        for n in categories
+            .split(',')
+            .map(str::trim)
+            .filter(|n| !n.is_empty())
+        {
+            v.push(pool.category(n).context("--categories")?.name.clone());
+        }
+        v
+    };
+    if names.is_empty() {
+        bail!("--categories {categories:?}: no category named");
+    }
+    std::fs::create_dir_all(out_dir).with_context(|| format!("creating {}", out_dir.display()))?;
+    let mut table =
+        String::from("| category | split | instance | front · side · top |\n|---|---|---|---|\n");
+    let link_dir = markdown
+        .and_then(|m| m.parent())
+        .and_then(|parent| out_dir.strip_prefix(parent).ok())
+        .map(|p| p.to_path_buf())
+        .unwrap_or_else(|| out_dir.to_path_buf());
+    let bar = indicatif::ProgressBar::new(names.len() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} categories  {msg}")
+            .expect("template is valid"),
+    );
+    for name in &names {
+        bar.set_message(name.clone());
+        let c = pool.category(name)?;
+        let inst = c
+            .instances
+            .iter()
+            .find(|i| i.split == odg_objects::Split::Test)
+            .unwrap_or(&c.instances[0]);
+        let asset = pool
+            .asset(&inst.id)
+            .with_context(|| format!("meshing {}", inst.id))?;
+        let image = three_views(&asset, size_px)?;
+        let path = out_dir.join(format!("{name}.png"));
+        image
+            .save_png(&path)
+            .with_context(|| format!("writing {}", path.display()))?;
+        table.push_str(&format!(
+            "| {name} | {} | {} | ![{name}]({}) |\n",
+            split_name(c.functionality, c.exposure),
+            inst.id,
+            link_dir.join(format!("{name}.png")).display()
+        ));
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    if let Some(m) = markdown {
+        std::fs::write(m, &table).with_context(|| format!("writing {}", m.display()))?;
+        eprintln!(
+            "{} categories: pictures in {}, table in {}",
+            names.len(),
+            out_dir.display(),
+            m.display()
+        );
+    } else {
+        print_checked(&table)?;
+    }
+    Ok(())
+}
+
+fn show(
+    args: &PoolArgs,
+    id: &str,
+    json: bool,
+    png: Option<&std::path::Path>,
+) -> anyhow::Result<()> {
     let pool = args.pool()?;
     let info = pool
         .info(id)
         .with_context(|| format!("looking up {id:?} (see `opendexgrasp objects list`)"))?;
     let asset = pool.asset(id).with_context(|| format!("meshing {id}"))?;
+    if let Some(path) = png {
+        three_views(&asset, 256)?
+            .save_png(path)
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
     let report = odg_geom::validate(&asset.mesh);
     let cell_m = match &asset.source {
         odg_objects::asset::AssetSource::Procedural { cell_m, .. } => *cell_m,
@@ -350,13 +607,93 @@ struct ImportedJson<'a> {
     repairs: &'a [String],
 }
 
+/// File stems that name no object: datasets call every file `mesh.ply` or `model.obj`, so
+/// the id comes from the folder instead.
+const GENERIC_STEMS: [&str; 7] = [
+    "mesh",
+    "model",
+    "textured",
+    "textured_simple_reoriented",
+    "scan",
+    "object",
+    "nontextured",
+];
+
+/// The id of a single imported mesh file: its stem, or its folder's name for a generic stem.
+fn import_id(path: &std::path::Path) -> String {
+    let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("mesh");
+    if GENERIC_STEMS.contains(&stem.to_ascii_lowercase().as_str())
+        && let Some(folder) = path
+            .canonicalize()
+            .ok()
+            .as_deref()
+            .and_then(|p| p.parent())
+            .and_then(|p| p.file_name())
+            .and_then(|s| s.to_str())
+    {
+        return folder.to_string();
+    }
+    stem.to_string()
+}
+
+/// Where each asset goes in `dir`, checked before anything is written: two assets with one
+/// name, an output that is a file being imported (never replaced), or an existing output
+/// without `replace` are errors naming the file.
+fn planned_outputs(
+    assets: &[ObjectAsset],
+    dir: &std::path::Path,
+    replace: bool,
+) -> anyhow::Result<Vec<PathBuf>> {
+    let sources: Vec<PathBuf> = assets
+        .iter()
+        .filter_map(|a| match &a.source {
+            odg_objects::asset::AssetSource::Imported { path, .. } => {
+                std::path::Path::new(path).canonicalize().ok()
+            }
+            _ => None,
+        })
+        .collect();
+    let mut outputs: Vec<PathBuf> = Vec::with_capacity(assets.len());
+    for a in assets {
+        let name = a.id.replace(['/', '\\'], "_");
+        let path = dir.join(format!("{name}.obj"));
+        if let Some(k) = outputs.iter().position(|p| *p == path) {
+            bail!(
+                "{} and {} would both be written to {}: give them distinct ids (--id with --mesh)",
+                assets[k].id,
+                a.id,
+                path.display()
+            );
+        }
+        for file in [path.clone(), odg_objects::export::sidecar_path(&path)] {
+            if let Ok(canonical) = file.canonicalize() {
+                if sources.contains(&canonical) {
+                    bail!(
+                        "{} is a file being imported: it is never overwritten; choose another --out-dir or --id",
+                        file.display()
+                    );
+                }
+                if !replace {
+                    bail!(
+                        "{} exists: pass --replace to overwrite it, or --id / another --out-dir to keep it",
+                        file.display()
+                    );
+                }
+            }
+        }
+        outputs.push(path);
+    }
+    Ok(outputs)
+}
+
 fn import(
     manifest: Option<PathBuf>,
     omni: Option<PathBuf>,
     mesh: Option<PathBuf>,
     category: &str,
     units: &str,
-    out_dir: Option<PathBuf>,
+    id: Option<String>,
+    out_dir: Option<(PathBuf, bool)>,
     json: bool,
 ) -> anyhow::Result<()> {
     let cfg = ImportConfig::default();
@@ -377,12 +714,10 @@ fn import(
         };
         let builtin = odg_objects::find_category(category);
         let target = ImportTarget {
-            id: path
-                .file_stem()
-                .and_then(|s| s.to_str())
-                .unwrap_or("mesh")
-                .to_string(),
-            category: category.to_string(),
+            id: id.unwrap_or_else(|| import_id(&path)),
+            category: builtin
+                .map(|b| b.name.to_string())
+                .unwrap_or_else(|| category.to_string()),
             functionality: builtin
                 .map(|b| b.functionality)
                 .unwrap_or(Functionality::NonFunctional),
@@ -401,11 +736,11 @@ fn import(
     } else {
         bail!("give one of --manifest, --omni6dpose or --mesh");
     };
-    if let Some(dir) = &out_dir {
+    if let Some((dir, replace)) = &out_dir {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-        for a in &assets {
-            let name = a.id.replace(['/', '\\'], "_");
-            odg_objects::export::write_asset(a, &dir.join(format!("{name}.obj")))
+        let outputs = planned_outputs(&assets, dir, *replace)?;
+        for (a, path) in assets.iter().zip(&outputs) {
+            odg_objects::export::write_asset(a, path)
                 .with_context(|| format!("writing {}", a.id))?;
         }
     }

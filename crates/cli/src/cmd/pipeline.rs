@@ -692,7 +692,7 @@ fn write_report(out: &Path, record: &PipelineRecord, stages: &[StageRecord]) -> 
         let secs = std::fs::read_to_string(dir.join("grasps.json"))
             .ok()
             .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
-            .and_then(|v| v["model_seconds"].as_f64());
+            .and_then(|v| v["generation"]["model_seconds"].as_f64());
         writeln!(
             md,
             "### {object} ({}), \"{instruction}\"\n\n{} grasps in {} s (model); `{rel}/grasps.json`\n",

@@ -455,14 +455,14 @@ fn demo_grasp(a: DemoGraspArgs) -> Result<()> {
         };
         GraspEntry {
             action: open.to_vec(),
-            pregrasp: None,
-            squeeze: None,
+            ..Default::default()
         }
     } else {
         GraspEntry {
             action: g.grasp.to_vec(),
             pregrasp: None,
             squeeze: g.squeeze.map(|s| s.to_vec()),
+            ..Default::default()
         }
     };
     let file = GraspFile {
@@ -472,6 +472,7 @@ fn demo_grasp(a: DemoGraspArgs) -> Result<()> {
         hand: None,
         object_scale: None,
         world_from_object_xyz_wxyz: None,
+        generation: None,
         grasps: vec![entry],
     };
     file.write(&a.out)
