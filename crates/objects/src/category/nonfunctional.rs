@@ -3,8 +3,9 @@
 use super::shapes::*;
 use super::{CategorySpec, Exposure, Functionality, ShapeCtx};
 use crate::part::PartRole::{Neutral, Use};
-use crate::sdf::Sdf;
-use odg_core::math::{Real, UnitQuat, Vec3};
+use crate::pool::max_diagonal_of_sdf;
+use crate::sdf::{Primitive, Sdf};
+use odg_core::math::{Iso3, Real, Vec3};
 use std::f64::consts::PI;
 
 const YELLOW: [u8; 3] = [235, 205, 60];
@@ -162,7 +163,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             ],
             "long axis along x, leafy top towards -x, tip towards +x",
             1,
-            0.008,
+            0.006,
             carrot,
         ),
         spec(
@@ -191,7 +192,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             ],
             "lying flat (thickness along z), spine along y at -x",
             2,
-            0.015,
+            0.006,
             book,
         ),
         spec(
@@ -205,7 +206,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             )],
             "lying flat, long axis along x",
             1,
-            0.02,
+            0.012,
             soap,
         ),
         spec(
@@ -216,7 +217,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
                 part!("tissue", Neutral, &["pull out a tissue"], WHITE),
             ],
             "z up, tissue opening on top",
-            1,
+            2,
             0.01,
             tissue_box,
         ),
@@ -235,7 +236,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             ],
             "z up, front towards +x, wheels below",
             2,
-            0.008,
+            0.006,
             toy_car,
         ),
         spec(
@@ -269,7 +270,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             ],
             "long axis along x, stalk towards -x",
             1,
-            0.02,
+            0.007,
             corn,
         ),
         spec(
@@ -285,8 +286,8 @@ pub(super) fn categories() -> Vec<CategorySpec> {
                 part!("stem", Neutral, &["hold the chili by its stem"], GREEN),
             ],
             "lying on its side, long axis along x, stem towards -x, curving up towards +z",
-            1,
-            0.006,
+            2,
+            0.005,
             chili,
         ),
         spec(
@@ -302,7 +303,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
                 ),
                 part!("tip", Neutral, &["point the umbrella"], GREY),
             ],
-            "folded, z up along the shaft, tip on top, hook handle at the bottom curving towards +x",
+            "folded, z up along the shaft, tip on top, handle at the bottom (a hook handle curves towards +x)",
             1,
             0.008,
             umbrella,
@@ -347,409 +348,1160 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             ],
             "standing, z up, head towards +x",
             2,
-            0.008,
+            0.006,
             toy_animal,
         ),
     ]
 }
 
-fn banana(c: &mut ShapeCtx<'_>) -> Sdf {
-    let l = c.size(0.17, 0.195);
-    let rc = c.vary(0.12, 0.18);
-    let rmax = c.vary(0.016, 0.019);
-    let phi = l / (2.0 * rc);
-    let n = 10;
-    let pts: Vec<_> = (0..=n)
-        .map(|i| -phi + 2.0 * phi * i as Real / n as Real)
-        .map(|th| p(rc * th.sin(), 0.0, rc * (1.0 - th.cos())))
-        .collect();
-    let radii: Vec<Real> = (0..=n)
-        .map(|i| i as Real / n as Real)
-        .map(|t| rmax * (0.45 + 0.55 * (PI * t).sin().powf(0.6)))
-        .collect();
-    let body = capsule_chain(&pts, &radii, 0.002);
-    let end = pts[n];
-    let dir = (pts[n] - pts[n - 1]).normalize();
-    let stem = capsule(end, end + dir * 0.022, 0.0055);
-    Sdf::smooth_union(vec![body.part(0), stem.part(1)], 0.004)
+/// Builds `shape(s)` at the scale `s` that makes its maximum diagonal `diameter_m`. The generators
+/// draw their proportions first and size them afterwards, so the instances' diagonals (and with
+/// them the size classes) follow `size_u` evenly whatever the proportions. `shape(1.0)` should be
+/// near the wanted size already: every length in it scales with `s`.
+fn sized(diameter_m: Real, shape: impl Fn(Real) -> Sdf) -> Sdf {
+    let natural = max_diagonal_of_sdf(&shape(1.0));
+    shape(diameter_m / natural)
 }
 
+/// One of `n` choices, uniformly.
+fn pick(c: &mut ShapeCtx<'_>, n: usize) -> usize {
+    (c.vary(0.0, n as Real) as usize).min(n - 1)
+}
+
+/// A side profile: `polygon` in the xz plane (`[x, z]`), extruded symmetrically along y to
+/// `width` about `y`.
+fn side_profile(polygon: Vec<[Real; 2]>, width: Real, rounding: Real, y: Real) -> Sdf {
+    slab(polygon, width, rounding, p(0.0, y, 0.0), rot_x(PI / 2.0))
+}
+
+/// A superellipse outline `|x/a|^n + |y/b|^n = 1` in the xy plane (n = 2: ellipse; large n: a
+/// rounded rectangle).
+fn superellipse(a: Real, b: Real, n: Real, points: usize) -> Vec<[Real; 2]> {
+    (0..points)
+        .map(|i| 2.0 * PI * i as Real / points as Real)
+        .map(|t| {
+            let (c, s) = (t.cos(), t.sin());
+            [
+                a * c.signum() * c.abs().powf(2.0 / n),
+                b * s.signum() * s.abs().powf(2.0 / n),
+            ]
+        })
+        .collect()
+}
+
+/// Banana: a tapering capsule chain along a bent centre line (from barely curved to strongly
+/// curved, the bend spread evenly or bunched at one end), slender or plump, fattest nearer the
+/// blossom end or the stem, with a stem of varying length that may droop.
+fn banana(c: &mut ShapeCtx<'_>) -> Sdf {
+    let diameter = c.size(0.168, 0.188);
+    let bend = c.vary(0.3, 1.9);
+    let skew = c.vary(-0.6, 0.6);
+    let girth = c.vary(0.07, 0.12);
+    let peak = c.vary(0.35, 0.6);
+    let tip = c.vary(0.3, 0.5);
+    let neck = c.vary(0.3, 0.45);
+    let bow = c.vary(-0.05, 0.05);
+    let stem_l = c.vary(0.09, 0.17);
+    let stem_r = c.vary(0.022, 0.03);
+    let droop = c.vary(-0.35, 0.15);
+    sized(diameter, |s| {
+        let l = 0.2 * s;
+        let n = 12;
+        let ds = l / n as Real;
+        // Heading angle of the centre line (in the xz plane) integrated along its length: the
+        // curvature is 1 + skew (2t - 1) times the mean, the ends both point up.
+        let mut pts = vec![p(0.0, 0.0, 0.0)];
+        for i in 0..n {
+            let t = (i as Real + 0.5) / n as Real;
+            let th = -0.5 * bend + bend * (t + skew * (t * t - t));
+            let last = pts[i];
+            pts.push(last + Vec3::new(th.cos(), 0.0, th.sin()) * ds);
+        }
+        for (i, q) in pts.iter_mut().enumerate() {
+            q.y = bow * l * (PI * i as Real / n as Real).sin();
+        }
+        let rmax = girth * l;
+        let radii: Vec<Real> = (0..=n)
+            .map(|i| i as Real / n as Real)
+            .map(|t| {
+                let f = if t < peak {
+                    tip + (1.0 - tip) * (0.5 * PI * t / peak).sin().powf(0.7)
+                } else {
+                    neck + (1.0 - neck)
+                        * (0.5 * PI * (t - peak) / (1.0 - peak))
+                            .cos()
+                            .max(0.0)
+                            .powf(0.8)
+                };
+                rmax * f
+            })
+            .collect();
+        let body = capsule_chain(&pts, &radii, 0.003 * s);
+        let end = pts[n];
+        let th = 0.5 * bend + droop;
+        let dir = Vec3::new(th.cos(), 0.0, th.sin());
+        let stem = capsule(
+            end - dir * (0.2 * stem_l * l),
+            end + dir * (stem_l * l),
+            stem_r * l,
+        );
+        Sdf::smooth_union(vec![body.part(0), stem.part(1)], 0.004 * s)
+    })
+}
+
+/// Ball: a sphere from a squash ball to a small football, plain or with seams (one ring, two
+/// crossing rings as on a basketball, or a tennis ball's curve).
 fn ball(c: &mut ShapeCtx<'_>) -> Sdf {
     let d = c.size(0.045, 0.15);
-    sphere(p(0.0, 0.0, 0.0), d * 0.5).part(0)
+    let seams = pick(c, 4);
+    let r = 0.5 * d;
+    let surface = sphere(p(0.0, 0.0, 0.0), r);
+    let g = (0.012 * d).max(0.0016);
+    let o = p(0.0, 0.0, 0.0);
+    let cut = match seams {
+        0 => return surface.part(0),
+        1 => torus(o, Vec3::z(), r, g),
+        2 => Sdf::Union(vec![torus(o, Vec3::z(), r, g), torus(o, Vec3::x(), r, g)]),
+        _ => {
+            // The tennis-ball curve on the unit sphere (a + b = 1).
+            let (a, b) = (0.72, 0.28);
+            let k = 2.0 * (a * b as Real).sqrt();
+            let pts: Vec<_> = (0..=24)
+                .map(|i| 2.0 * PI * i as Real / 24.0)
+                .map(|t| {
+                    p(
+                        r * (a * t.cos() + b * (3.0 * t).cos()),
+                        r * (a * t.sin() - b * (3.0 * t).sin()),
+                        r * k * (2.0 * t).sin(),
+                    )
+                })
+                .collect();
+            Sdf::Union(pts.windows(2).map(|w| capsule(w[0], w[1], g)).collect())
+        }
+    };
+    surface.minus(cut, 0.5 * g).part(0)
 }
 
+/// Box: proportions from a flat gift box to a near cube or a long shoe box, with a shallow
+/// telescoping lid, a deep one (shoe box) or a flush one, and sharp or rounded corners.
 fn box_(c: &mut ShapeCtx<'_>) -> Sdf {
-    let lx = c.size(0.06, 0.20);
-    let ly = lx * c.vary(0.45, 0.8);
-    let lz = (lx * c.vary(0.3, 0.6)).max(0.03);
-    let lid_t = 0.012f64.min(lz * 0.3);
-    let body = rbox(
-        p(0.0, 0.0, 0.0),
-        Vec3::new(lx * 0.5, ly * 0.5, lz * 0.5 - lid_t * 0.5),
-        0.003,
-        rot_z(0.0),
-    );
-    let lid = rbox(
-        p(0.0, 0.0, lz * 0.5 - lid_t * 0.5),
-        Vec3::new(lx * 0.5 + 0.0015, ly * 0.5 + 0.0015, lid_t * 0.5),
-        0.002,
-        rot_z(0.0),
-    );
-    Sdf::Union(vec![body.part(0), lid.part(1)])
+    let diameter = c.size(0.09, 0.27);
+    let ry = c.vary(0.4, 1.0);
+    let rz = c.vary(0.15, 0.85);
+    let lid_style = pick(c, 3);
+    let lid_frac = match lid_style {
+        0 => c.vary(0.08, 0.15),
+        1 => c.vary(0.3, 0.5),
+        _ => c.vary(0.15, 0.3),
+    };
+    let rounding = c.vary(0.0015, 0.012);
+    let lx0 = diameter / (1.0 + ry * ry + rz * rz).sqrt();
+    sized(diameter, |s| {
+        let lx = lx0 * s;
+        let ly = ry * lx;
+        let lz = (rz * lx).max(0.025 * s);
+        let lid_h = (lid_frac * lz).max(0.007 * s);
+        let ov = if lid_style == 2 { 0.0 } else { 0.0025 * s };
+        let round = rounding * s;
+        let zb = lz - lid_h + 0.002 * s;
+        let body = rbox(
+            p(0.0, 0.0, 0.5 * zb),
+            Vec3::new(0.5 * lx, 0.5 * ly, 0.5 * zb),
+            round,
+            rot_z(0.0),
+        );
+        let lid = rbox(
+            p(0.0, 0.0, lz - 0.5 * lid_h),
+            Vec3::new(0.5 * lx + ov, 0.5 * ly + ov, 0.5 * lid_h),
+            round.min(0.45 * lid_h),
+            rot_z(0.0),
+        );
+        Sdf::Union(vec![body.part(0), lid.part(1)])
+    })
 }
 
+/// Egg: a solid of revolution, long or round, more or less pointed at the narrow end.
 fn egg(c: &mut ShapeCtx<'_>) -> Sdf {
-    let h = c.size(0.055, 0.062);
-    let r = h * c.vary(0.37, 0.40);
+    let h = c.size(0.052, 0.068);
+    let r = h * c.vary(0.34, 0.42);
+    let a = c.vary(0.04, 0.2);
+    let e = c.vary(0.45, 0.6);
     revolve(0.0, 0.0, 0.0, h, |z| {
         let t = 2.0 * z / h - 1.0;
-        r * (1.0 - t * t).max(0.0).sqrt() * (1.0 - 0.12 * t)
+        r * (1.0 - t * t).max(0.0).powf(e) * (1.0 - a * t)
     })
     .part(0)
 }
 
+/// Lemon: a prolate solid of revolution, round or elongated, fatter towards one end or not, with
+/// a nipple of varying size at the blossom end (+x) and a small stem knob at the other.
 fn lemon(c: &mut ShapeCtx<'_>) -> Sdf {
-    let l = c.size(0.075, 0.085);
-    let r = l * c.vary(0.34, 0.38);
-    revolve_along(p(-l * 0.5, 0.0, 0.0), Vec3::x(), l, |t| {
-        r * (PI * t / l).sin().max(0.0).powf(0.65)
+    let diameter = c.size(0.068, 0.09);
+    let round = c.vary(0.3, 0.42);
+    let e = c.vary(0.45, 0.8);
+    let skew = c.vary(-0.25, 0.25);
+    let nip_r = c.vary(0.14, 0.26);
+    let nip_l = c.vary(0.03, 0.09);
+    let knob = c.vary(0.1, 0.16);
+    sized(diameter, |s| {
+        let l = 0.08 * s;
+        let r = round * l;
+        let body = revolve_along(p(-0.5 * l, 0.0, 0.0), Vec3::x(), l, |t| {
+            let u = (t / l).clamp(0.0, 1.0);
+            let u = u + skew * u * (1.0 - u);
+            r * (PI * u).sin().max(0.0).powf(e)
+        });
+        let nipple = capsule(
+            p(0.5 * l - 0.1 * l, 0.0, 0.0),
+            p(0.5 * l + nip_l * l, 0.0, 0.0),
+            nip_r * r,
+        );
+        let stem = capsule(
+            p(-0.5 * l + 0.08 * l, 0.0, 0.0),
+            p(-0.5 * l - 0.01 * l, 0.0, 0.0),
+            knob * r,
+        );
+        Sdf::smooth_union(vec![body, nipple, stem], 0.005 * s).part(0)
     })
-    .part(0)
 }
 
+/// Orange: a sphere squashed more or less, a little lopsided, with a dimple round the stem
+/// button, the button short or with a stub of twig, and sometimes a navel at the bottom.
 fn orange(c: &mut ShapeCtx<'_>) -> Sdf {
-    let r = c.size(0.036, 0.042);
-    let squash = c.vary(0.88, 0.95);
-    let peel = ellipsoid(p(0.0, 0.0, 0.0), Vec3::new(r, r, r * squash), rot_z(0.0));
-    let stem = cylinder(
-        p(0.0, 0.0, r * squash - 0.003),
-        p(0.0, 0.0, r * squash + 0.003),
-        0.004,
-        0.0015,
-    );
-    Sdf::smooth_union(vec![peel.part(0), stem.part(1)], 0.002)
+    let diameter = c.size(0.066, 0.088);
+    let squash = c.vary(0.8, 0.97);
+    let tilt = c.vary(-0.12, 0.12);
+    let dimple = c.vary(0.15, 0.3);
+    let stem_h = c.vary(0.002, 0.012);
+    let stem_r = c.vary(0.0035, 0.005);
+    let stem_lean = c.vary(-0.5, 0.5);
+    let navel = if c.coin() { c.vary(0.12, 0.22) } else { 0.0 };
+    sized(diameter, |s| {
+        let r = 0.04 * s;
+        let hz = r * squash;
+        let mut peel = ellipsoid(p(0.0, 0.0, 0.0), Vec3::new(r, r, hz), rot_y(tilt));
+        if navel > 0.0 {
+            peel = Sdf::smooth_union(
+                vec![peel, sphere(p(0.0, 0.0, -hz + 0.6 * navel * r), navel * r)],
+                0.006 * s,
+            );
+        }
+        let dr = dimple * r;
+        let peel = peel.minus(sphere(p(0.0, 0.0, hz + 0.6 * dr), dr), 0.008 * s);
+        let base = hz - 0.4 * dr - 0.003 * s;
+        let stem = capsule(
+            p(0.0, 0.0, base),
+            p(stem_lean * stem_h, 0.0, hz - 0.4 * dr + stem_h + 0.003 * s),
+            stem_r * s,
+        );
+        Sdf::smooth_union(vec![peel.part(0), stem.part(1)], 0.002 * s)
+    })
 }
 
+/// Pear: a bulb and a neck blended, from a squat round Comice to a long-necked Bosc, the neck
+/// leaning a little, with a straight or bent stem of varying length.
 fn pear(c: &mut ShapeCtx<'_>) -> Sdf {
-    let s = c.size(0.92, 1.08);
-    let h = 0.1 * s;
-    let body = Sdf::smooth_union(
-        vec![
-            ellipsoid(
-                p(0.0, 0.0, 0.36 * h),
-                Vec3::new(0.034, 0.034, 0.036) * s,
-                rot_z(0.0),
-            ),
-            ellipsoid(
-                p(0.0, 0.0, 0.70 * h),
-                Vec3::new(0.021, 0.021, 0.03) * s,
-                rot_z(0.0),
-            ),
-        ],
-        0.03 * s,
-    );
-    let top = 0.7 * h + 0.03 * s;
-    let lean = c.vary(-0.3, 0.3);
-    let stem = capsule(
-        p(0.0, 0.0, top - 0.004),
-        p(0.015 * lean, 0.0, top + 0.018),
-        0.0028,
-    );
-    Sdf::smooth_union(vec![body.part(0), stem.part(1)], 0.003)
+    let diameter = c.size(0.095, 0.117);
+    let bulb_h = c.vary(0.9, 1.1);
+    let neck_r = c.vary(0.45, 0.72);
+    let neck_up = c.vary(0.75, 1.45);
+    let neck_h = c.vary(1.2, 1.8);
+    let lean = c.vary(-0.18, 0.18);
+    let stem_l = c.vary(0.012, 0.032);
+    let stem_r = c.vary(0.0025, 0.0032);
+    let stem_bend = c.vary(-0.6, 0.6);
+    sized(diameter, |s| {
+        let rb = 0.034 * s;
+        let zb = rb * bulb_h;
+        let rn = neck_r * rb;
+        let zn = zb + neck_up * rb;
+        let xn = lean * rb;
+        let body = Sdf::smooth_union(
+            vec![
+                ellipsoid(p(0.0, 0.0, zb), Vec3::new(rb, rb, rb * bulb_h), rot_z(0.0)),
+                ellipsoid(
+                    p(xn, 0.0, zn),
+                    Vec3::new(rn, rn, rn * neck_h),
+                    rot_y(0.5 * lean),
+                ),
+            ],
+            0.9 * rb,
+        );
+        let top = zn + rn * neck_h;
+        let a = p(xn, 0.0, top - 0.005 * s);
+        let mid = p(xn + 0.15 * lean * stem_l * s, 0.0, top + 0.5 * stem_l * s);
+        let end = mid + Vec3::new(stem_bend.sin(), 0.0, stem_bend.cos()) * (0.5 * stem_l * s);
+        let stem = Sdf::Union(vec![
+            capsule(a, mid, stem_r * s),
+            capsule(mid, end, stem_r * s * 0.9),
+        ]);
+        Sdf::smooth_union(vec![body.part(0), stem.part(1)], 0.003 * s)
+    })
 }
 
+/// Carrot: a tapering root, stubby or slender, blunt-tipped or pointed, a little bent, with a
+/// cut green stub or a few leaf stalks at the top (-x).
 fn carrot(c: &mut ShapeCtx<'_>) -> Sdf {
-    let l = c.size(0.16, 0.185);
-    let r = c.vary(0.014, 0.018);
-    let root = revolve_along(p(-l * 0.5 + 0.015, 0.0, 0.0), Vec3::x(), l - 0.015, |t| {
-        let s = t / (l - 0.015);
-        r * (1.0 - s).powf(0.75).max(0.12) * smoothstep(-0.05, 0.06, s).max(0.5)
-    });
-    let top = Sdf::Union(vec![
-        capsule(
-            p(-l * 0.5 + 0.018, 0.0, 0.0),
-            p(-l * 0.5, 0.004, 0.003),
-            0.005,
-        ),
-        capsule(
-            p(-l * 0.5 + 0.018, 0.0, 0.0),
-            p(-l * 0.5 + 0.002, -0.005, -0.002),
-            0.0045,
-        ),
-    ]);
-    Sdf::smooth_union(vec![root.part(0), top.part(1)], 0.004)
+    let diameter = c.size(0.155, 0.178);
+    let girth = c.vary(0.06, 0.14);
+    let taper = c.vary(0.3, 1.3);
+    let tip = c.vary(0.08, 0.25);
+    let bend = c.vary(-0.18, 0.18);
+    let sway = c.vary(-0.08, 0.08);
+    let stub_r = c.vary(0.35, 0.55);
+    let stub_l = c.vary(0.01, 0.025);
+    let stalks: Vec<(Real, Real, Real)> = if c.coin() {
+        let n = 3 + pick(c, 3);
+        (0..n)
+            .map(|_| (c.vary(0.03, 0.07), c.vary(-0.5, 0.5), c.vary(-0.5, 0.5)))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    sized(diameter, |s| {
+        let l = 0.16 * s;
+        let r = girth * l;
+        let n = 10;
+        let pts: Vec<_> = (0..=n)
+            .map(|i| i as Real / n as Real)
+            .map(|t| p(l * t, sway * l * (PI * t).sin(), bend * l * t * t))
+            .collect();
+        let radii: Vec<Real> = (0..=n)
+            .map(|i| i as Real / n as Real)
+            .map(|t| (r * (tip + (1.0 - tip) * (1.0 - t).powf(taper))).max(0.0028 * s))
+            .collect();
+        let root = capsule_chain(&pts, &radii, 0.003 * s);
+        let sr = stub_r * r;
+        let stub_end = p(-0.85 * r - stub_l * s, 0.0, 0.0);
+        let mut top = vec![cylinder(p(0.3 * r, 0.0, 0.0), stub_end, sr, 0.3 * sr)];
+        for (len, ay, az) in &stalks {
+            let dir = Vec3::new(-1.0, *ay, *az).normalize();
+            top.push(capsule(stub_end, stub_end + dir * (len * s), 0.003 * s));
+        }
+        Sdf::smooth_union(vec![root.part(0), Sdf::Union(top).part(1)], 0.004 * s)
+    })
 }
 
+/// Donut: a ring whose cross-section runs from round to flat-topped (an elliptic end on each
+/// side of a flat band), a small or large hole, and icing of varying thickness reaching further
+/// down the sides or staying on top.
 fn donut(c: &mut ShapeCtx<'_>) -> Sdf {
-    let big_r = c.size(0.036, 0.041);
-    let small_r = big_r * c.vary(0.42, 0.48);
-    let dough = torus(p(0.0, 0.0, 0.0), Vec3::z(), big_r, small_r);
-    let icing = clip(
-        torus(p(0.0, 0.0, 0.0), Vec3::z(), big_r, small_r + 0.0025),
-        -Vec3::z(),
-        -small_r * 0.35,
-    );
-    Sdf::smooth_union(vec![dough.part(0), icing.part(1)], 0.002)
+    let diameter = c.size(0.078, 0.098);
+    let hole = c.vary(0.16, 0.32);
+    let flat = c.vary(0.0, 0.4);
+    let top_h = c.vary(0.55, 0.9);
+    let bottom_h = c.vary(0.7, 1.0);
+    let ice_from = c.vary(-0.15, 0.45);
+    let ice_t = c.vary(0.002, 0.0035);
+    sized(diameter, |s| {
+        let ro = 0.044 * s;
+        let ri = hole * ro;
+        let w = 0.5 * (ro - ri);
+        let big_r = 0.5 * (ro + ri);
+        let d = flat * w;
+        let a = w - d;
+        let ht = top_h * w;
+        let hb = ht * bottom_h;
+        // The ring grown by `e`: its (r, z) cross-section revolved about z (an elliptic end on
+        // each side of a flat band of half width `d`).
+        let ring = |e: Real| {
+            let profile: Vec<[Real; 2]> = (0..48)
+                .map(|i| 2.0 * PI * i as Real / 48.0)
+                .map(|phi| {
+                    let side = if phi.cos() >= 0.0 { d } else { -d };
+                    let h = if phi.sin() >= 0.0 { ht } else { hb } + e;
+                    [big_r + side + (a + e) * phi.cos(), h * phi.sin()]
+                })
+                .collect();
+            Sdf::placed(Primitive::Revolved { profile }, Iso3::identity())
+        };
+        let dough = ring(0.0);
+        let icing = clip(ring(ice_t * s), -Vec3::z(), -ice_from * ht);
+        Sdf::smooth_union(vec![dough.part(0), icing.part(1)], 0.002 * s)
+    })
 }
 
+/// Book: lying flat, from a thin pocket paperback to a thick hardcover; paperbacks are one block
+/// with a flat spine, hardcovers have boards overhanging the page block and a rounded spine.
 fn book(c: &mut ShapeCtx<'_>) -> Sdf {
-    let w = c.size(0.13, 0.155);
-    let h = w * c.vary(1.35, 1.45);
-    let t = c.vary(0.015, 0.035);
-    let cover = rbox(
-        p(0.0, 0.0, 0.0),
-        Vec3::new(w * 0.5, h * 0.5, t * 0.5),
-        0.002,
-        rot_z(0.0),
-    );
-    let spine = cylinder(
-        p(-w * 0.5 + t * 0.3, -h * 0.5, 0.0),
-        p(-w * 0.5 + t * 0.3, h * 0.5, 0.0),
-        t * 0.5 + 0.0005,
-        0.002,
-    );
-    Sdf::smooth_union(vec![cover.part(0), spine.part(1)], 0.002)
+    let diameter = c.size(0.205, 0.25);
+    let aspect = c.vary(1.05, 1.65);
+    let thick = c.vary(0.05, 0.35);
+    let hard = c.coin();
+    let rounding = c.vary(0.001, 0.003);
+    sized(diameter, |s| {
+        let w = 0.14 * s;
+        let h = aspect * w;
+        let o = p(0.0, 0.0, 0.0);
+        if hard {
+            let t = (thick * w).max(0.018 * s);
+            let bt = 0.0035 * s;
+            let ov = 0.003 * s;
+            let rs = 0.5 * t;
+            let xs = -0.5 * w + rs;
+            let board = |z: Real| {
+                rbox(
+                    p(0.5 * (xs + 0.5 * w), 0.0, z),
+                    Vec3::new(0.5 * (0.5 * w - xs), 0.5 * h, 0.5 * bt),
+                    0.0012 * s,
+                    rot_z(0.0),
+                )
+            };
+            let x1 = 0.5 * w - ov;
+            let pages = rbox(
+                p(0.5 * (xs + x1), 0.0, 0.0),
+                Vec3::new(0.5 * (x1 - xs), 0.5 * h - ov, 0.5 * t - bt + 0.0005 * s),
+                0.0005 * s,
+                rot_z(0.0),
+            );
+            let cover = Sdf::Union(vec![
+                board(0.5 * t - 0.5 * bt),
+                board(-0.5 * t + 0.5 * bt),
+                pages,
+            ]);
+            let spine = cylinder(p(xs, -0.5 * h, 0.0), p(xs, 0.5 * h, 0.0), rs, 0.0012 * s);
+            Sdf::Union(vec![cover.part(0), spine.part(1)])
+        } else {
+            let t = (thick * w).max(0.009 * s);
+            let cover = rbox(
+                o,
+                Vec3::new(0.5 * w, 0.5 * h, 0.5 * t),
+                rounding * s,
+                rot_z(0.0),
+            );
+            let spine = rbox(
+                p(-0.5 * w + 0.0015 * s, 0.0, 0.0),
+                Vec3::new(0.0025 * s, 0.5 * h, 0.5 * t),
+                rounding * s,
+                rot_z(0.0),
+            );
+            Sdf::Union(vec![cover.part(0), spine.part(1)])
+        }
+    })
 }
 
+/// Soap: a bar whose outline runs from an oval to a rounded rectangle, thick or worn thin,
+/// with soft or crisp edges, flat or domed faces.
 fn soap(c: &mut ShapeCtx<'_>) -> Sdf {
-    let l = c.size(0.085, 0.095);
-    let w = l * c.vary(0.6, 0.7);
-    let t = c.vary(0.025, 0.032);
-    rbox(
-        p(0.0, 0.0, 0.0),
-        Vec3::new(l * 0.5, w * 0.5, t * 0.5),
-        t * 0.42,
-        rot_z(0.0),
-    )
-    .part(0)
+    let diameter = c.size(0.092, 0.114);
+    let aspect = c.vary(0.5, 0.75);
+    let thick = c.vary(0.15, 0.38);
+    let n = c.vary(2.0, 6.0);
+    let edge = c.vary(0.2, 0.48);
+    let dome = if c.coin() { c.vary(0.1, 0.25) } else { 0.0 };
+    sized(diameter, |s| {
+        let l = 0.095 * s;
+        let (a, b, t) = (0.5 * l, 0.5 * aspect * l, thick * l);
+        let o = p(0.0, 0.0, 0.0);
+        let bar = slab(superellipse(a, b, n, 48), t, edge * t, o, rot_z(0.0));
+        if dome > 0.0 {
+            let faces = ellipsoid(o, Vec3::new(0.8 * a, 0.8 * b, (0.5 + dome) * t), rot_z(0.0));
+            Sdf::smooth_union(vec![bar, faces], 0.25 * t).part(0)
+        } else {
+            bar.part(0)
+        }
+    })
 }
 
+/// Tissue box: the smaller ones cube-shaped (boutique) with a round-oval opening, the larger
+/// long and flat (family size) with a slot; a tissue puffs up from the opening, tall or low,
+/// leaning and folded differently each time.
 fn tissue_box(c: &mut ShapeCtx<'_>) -> Sdf {
-    let s = c.size(0.108, 0.118);
-    let h = s * c.vary(1.1, 1.25);
-    let box_ = rbox(
-        p(0.0, 0.0, 0.0),
-        Vec3::new(s * 0.5, s * 0.5, h * 0.5),
-        0.004,
-        rot_z(0.0),
-    );
-    let tissue = ellipsoid(
-        p(0.0, 0.0, h * 0.5),
-        Vec3::new(0.03, 0.018, 0.022),
-        rot_z(c.vary(-0.5, 0.5)),
-    );
-    Sdf::smooth_union(vec![box_.part(0), tissue.part(1)], 0.004)
+    let diameter = c.size(0.205, 0.255);
+    let cube = c.size_u < 0.5;
+    let (rx, rz) = if cube {
+        (c.vary(1.0, 1.1), c.vary(1.05, 1.3))
+    } else {
+        (c.vary(1.8, 2.2), c.vary(0.65, 0.9))
+    };
+    let (open_x, open_y) = if cube {
+        (c.vary(0.28, 0.36), c.vary(0.2, 0.3))
+    } else {
+        (c.vary(0.26, 0.34), c.vary(0.12, 0.2))
+    };
+    let round = c.vary(0.002, 0.008);
+    let puff_h = c.vary(0.03, 0.065);
+    let puff_w = c.vary(0.6, 0.95);
+    let lean = c.vary(-0.45, 0.45);
+    let twist = c.vary(-0.35, 0.35);
+    let fold = c.vary(-0.6, 0.6);
+    let unit0 = 0.11 * diameter / 0.225;
+    sized(diameter, |s| {
+        let u = unit0 * s;
+        let (lx, ly, lz) = (rx * u, u, rz * u);
+        let body = rbox(
+            p(0.0, 0.0, 0.5 * lz),
+            Vec3::new(0.5 * lx, 0.5 * ly, 0.5 * lz),
+            round * s,
+            rot_z(0.0),
+        );
+        let (ax, ay) = (open_x * lx, open_y * ly);
+        let depth = 0.012 * s;
+        let opening = slab(
+            superellipse(ax, ay, 2.5, 32),
+            2.0 * depth,
+            0.002 * s,
+            p(0.0, 0.0, lz),
+            rot_z(0.0),
+        );
+        let body = body.minus(opening, 0.002 * s);
+        let floor = lz - depth;
+        let ph = puff_h * s;
+        let sheet = ellipsoid(
+            p(0.0, 0.0, floor + 0.45 * ph),
+            Vec3::new(puff_w * ax, 0.01 * s, 0.6 * ph),
+            rot_z(twist) * rot_x(lean),
+        );
+        let second = ellipsoid(
+            p(0.25 * ax * fold, 0.0, floor + 0.35 * ph),
+            Vec3::new(0.5 * puff_w * ax, 0.007 * s, 0.45 * ph),
+            rot_z(twist + fold) * rot_x(-0.6 * lean),
+        );
+        let tissue = Sdf::smooth_union(vec![sheet, second], 0.006 * s);
+        Sdf::smooth_union(vec![body.part(0), tissue.part(1)], 0.004 * s)
+    })
 }
 
+/// Toy car: a sedan, hatchback, van, sports car, SUV or pickup, each from a side profile
+/// (lower body and cabin extruded across the width) with its own wheel size, ride height and
+/// cabin placement, jittered.
 fn toy_car(c: &mut ShapeCtx<'_>) -> Sdf {
-    let l = c.size(0.08, 0.12);
-    let w = l * c.vary(0.42, 0.5);
-    let wheel_r = l * 0.12;
-    let body_h = l * 0.16;
-    let body = rbox(
-        p(0.0, 0.0, wheel_r + body_h * 0.5),
-        Vec3::new(l * 0.5, w * 0.5, body_h * 0.5),
-        l * 0.04,
-        rot_z(0.0),
-    );
-    let cabin = rbox(
-        p(-l * 0.06, 0.0, wheel_r + body_h + l * 0.08),
-        Vec3::new(l * 0.24, w * 0.44, l * 0.09),
-        l * 0.04,
-        rot_z(0.0),
-    );
-    let mut wheels = Vec::new();
-    for x in [-l * 0.32, l * 0.32] {
-        for y in [-1.0, 1.0] {
-            wheels.push(cylinder(
-                p(x, y * (w * 0.5 - l * 0.03), wheel_r),
-                p(x, y * (w * 0.5 + l * 0.03), wheel_r),
-                wheel_r,
-                l * 0.02,
+    let diameter = c.size(0.09, 0.135);
+    let kind = pick(c, 6);
+    // Per kind: wheel radius, ride height (body bottom / wheel radius), body height, nose height
+    // (fraction of body height), cabin rear/front at the base, rear/front of the roof, cabin
+    // height (all but the two ratios in car lengths).
+    let (wr, ride, bh, nose, cab) = match kind {
+        0 => (0.11, 0.75, 0.15, 0.7, [-0.3, 0.22, -0.2, 0.06, 0.13]),
+        1 => (0.11, 0.75, 0.16, 0.7, [-0.46, 0.2, -0.43, 0.02, 0.14]),
+        2 => (0.10, 0.7, 0.17, 0.8, [-0.48, 0.38, -0.47, 0.2, 0.2]),
+        3 => (0.10, 0.6, 0.11, 0.45, [-0.2, 0.16, -0.1, 0.0, 0.08]),
+        4 => (0.15, 1.0, 0.19, 0.85, [-0.46, 0.18, -0.45, 0.08, 0.15]),
+        _ => (0.13, 0.9, 0.17, 0.8, [-0.12, 0.2, -0.11, 0.08, 0.15]),
+    };
+    let wr = wr * c.vary(0.9, 1.1);
+    let bh = bh * c.vary(0.88, 1.12);
+    let width = if kind == 3 {
+        c.vary(0.46, 0.52)
+    } else {
+        c.vary(0.4, 0.48)
+    };
+    let cab_h = cab[4] * c.vary(0.85, 1.15);
+    let jit: Vec<Real> = (0..4).map(|_| c.vary(-0.03, 0.03)).collect();
+    let overhang_f = c.vary(0.14, 0.22);
+    let overhang_r = c.vary(0.14, 0.22);
+    let cab_w = c.vary(0.78, 0.9);
+    let rear_h = c.vary(0.85, 1.0);
+    sized(diameter, |s| {
+        let l = 0.1 * s;
+        let w = width * l;
+        let wr = wr * l;
+        let zb = ride * wr;
+        let bh = bh * l;
+        let zt = zb + bh;
+        let body_profile = vec![
+            [-0.5 * l, zb],
+            [0.5 * l, zb],
+            [0.5 * l, zb + nose * bh],
+            [0.42 * l, zt],
+            [-0.47 * l, zt],
+            [-0.5 * l, zb + rear_h * bh],
+        ];
+        let mut body = side_profile(body_profile, w, 0.03 * l, 0.0);
+        if kind == 5 {
+            // The pickup's open bed behind the cabin.
+            let x0 = -0.5 * l + 0.03 * l;
+            let x1 = (cab[0] + jit[0]) * l - 0.01 * l;
+            body = body.minus(
+                rbox(
+                    p(0.5 * (x0 + x1), 0.0, zt),
+                    Vec3::new(0.5 * (x1 - x0), 0.5 * w - 0.045 * l, 0.55 * bh),
+                    0.01 * l,
+                    rot_z(0.0),
+                ),
+                0.0,
+            );
+        }
+        let z0 = zt - 0.01 * l;
+        let cab_profile = vec![
+            [(cab[0] + jit[0]) * l, z0],
+            [(cab[1] + jit[1]) * l, z0],
+            [(cab[3] + jit[3]) * l, zt + cab_h * l],
+            [(cab[2] + jit[2]) * l, zt + cab_h * l],
+        ];
+        let cabin = side_profile(cab_profile, cab_w * w, 0.025 * l, 0.0);
+        let xf = (0.5 - overhang_f) * l;
+        let xr = (-0.5 + overhang_r) * l;
+        let mut wheels = Vec::new();
+        for x in [xr, xf] {
+            for y in [-1.0, 1.0] {
+                wheels.push(cylinder(
+                    p(x, y * (0.5 * w - 0.06 * l), wr),
+                    p(x, y * (0.5 * w + 0.02 * l), wr),
+                    wr,
+                    0.02 * l,
+                ));
+            }
+        }
+        Sdf::smooth_union(
+            vec![body.part(0), cabin.part(1), Sdf::Union(wheels).part(2)],
+            0.002 * s,
+        )
+    })
+}
+
+/// Tomato: round, flat and lobed (beefsteak) or tall (plum), with a calyx of 5 or 6 sepals of
+/// varying length and a short stem, straight or leaning.
+fn tomato(c: &mut ShapeCtx<'_>) -> Sdf {
+    let diameter = c.size(0.06, 0.082);
+    let kind = pick(c, 3);
+    let squash = match kind {
+        0 => c.vary(0.75, 0.95),
+        1 => c.vary(0.58, 0.72),
+        _ => c.vary(1.15, 1.4),
+    };
+    let lobes = 5 + pick(c, 3);
+    let lobe_phase = c.vary(0.0, 2.0 * PI);
+    let sepals = 5 + pick(c, 2);
+    let sepal_l = c.vary(0.3, 0.5);
+    let sepal_phase = c.vary(0.0, 2.0 * PI);
+    let stem_h = c.vary(0.004, 0.012);
+    let stem_lean = c.vary(-0.5, 0.5);
+    sized(diameter, |s| {
+        let r = 0.036 * s;
+        let hz = r * squash;
+        let o = p(0.0, 0.0, 0.0);
+        // `rr`: the radius of an ellipsoid the top is sure to cover (for placing the sepals).
+        let (skin, rr) = match kind {
+            0 => (ellipsoid(o, Vec3::new(r, r, hz), rot_z(0.0)), r),
+            1 => {
+                let mut v = vec![ellipsoid(o, Vec3::new(0.8 * r, 0.8 * r, hz), rot_z(0.0))];
+                for i in 0..lobes {
+                    let a = lobe_phase + 2.0 * PI * i as Real / lobes as Real;
+                    v.push(ellipsoid(
+                        p(0.3 * r * a.cos(), 0.3 * r * a.sin(), 0.0),
+                        Vec3::new(0.7 * r, 0.6 * r, 0.95 * hz),
+                        rot_z(a),
+                    ));
+                }
+                (Sdf::smooth_union(v, 0.2 * r), 0.8 * r)
+            }
+            _ => (
+                revolve(0.0, 0.0, -hz, hz, |z| {
+                    let t = z / hz;
+                    r * (1.0 - t * t).max(0.0).sqrt() * (1.0 + 0.12 * t)
+                }),
+                0.9 * r,
+            ),
+        };
+        let surface_z = |rho: Real| hz * (1.0 - (rho / rr).powi(2)).max(0.0).sqrt();
+        let mut stem = vec![capsule(
+            p(0.0, 0.0, hz - 0.004 * s),
+            p(stem_lean * stem_h * s, 0.0, hz + stem_h * s),
+            0.003 * s,
+        )];
+        let re = sepal_l * r;
+        for i in 0..sepals {
+            let a = sepal_phase + 2.0 * PI * i as Real / sepals as Real;
+            stem.push(capsule(
+                p(0.0, 0.0, hz),
+                p(re * a.cos(), re * a.sin(), surface_z(re) - 0.001 * s),
+                0.0028 * s,
             ));
         }
-    }
-    Sdf::smooth_union(
-        vec![body.part(0), cabin.part(1), Sdf::Union(wheels).part(2)],
-        0.002,
-    )
+        Sdf::smooth_union(vec![skin.part(0), Sdf::Union(stem).part(1)], 0.002 * s)
+    })
 }
 
-fn tomato(c: &mut ShapeCtx<'_>) -> Sdf {
-    let r = c.size(0.032, 0.038);
-    let squash = c.vary(0.72, 0.82);
-    let skin = ellipsoid(p(0.0, 0.0, 0.0), Vec3::new(r, r, r * squash), rot_z(0.0));
-    let top = r * squash;
-    let mut stem = vec![cylinder(
-        p(0.0, 0.0, top - 0.004),
-        p(0.0, 0.0, top + 0.008),
-        0.0032,
-        0.001,
-    )];
-    for i in 0..5 {
-        let a = 2.0 * PI * i as Real / 5.0;
-        stem.push(capsule(
-            p(0.0, 0.0, top),
-            p(0.011 * a.cos(), 0.011 * a.sin(), top - 0.002),
-            0.0028,
-        ));
-    }
-    Sdf::smooth_union(vec![skin.part(0), Sdf::Union(stem).part(1)], 0.002)
-}
-
+/// Corn: an ear tapering more or less, blunt or pointed at the tip, on a stalk of varying
+/// length, sometimes with the husk leaves pulled back along the stalk.
 fn corn(c: &mut ShapeCtx<'_>) -> Sdf {
-    let l = c.size(0.17, 0.195);
-    let r = c.vary(0.022, 0.026);
-    let cob_l = l - 0.03;
-    let kernels = revolve_along(p(-l * 0.5 + 0.03, 0.0, 0.0), Vec3::x(), cob_l, |t| {
-        let s = t / cob_l;
-        r * (1.0 - 0.35 * s * s)
-            * smoothstep(-0.1, 0.08, s).max(0.6)
-            * (1.0 - smoothstep(0.9, 1.0, s) * 0.6)
-    });
-    let stalk = cylinder(
-        p(-l * 0.5, 0.0, 0.0),
-        p(-l * 0.5 + 0.035, 0.0, 0.0),
-        r * 0.55,
-        0.003,
-    );
-    Sdf::smooth_union(vec![kernels.part(0), stalk.part(1)], 0.004)
-}
-
-fn chili(c: &mut ShapeCtx<'_>) -> Sdf {
-    let l = c.size(0.11, 0.13);
-    let bend = c.vary(0.15, 0.4);
-    let r = c.vary(0.009, 0.012);
-    let n = 8;
-    let pts: Vec<_> = (0..=n)
-        .map(|i| i as Real / n as Real)
-        .map(|t| p(-l * 0.5 + l * t, 0.0, bend * l * t * t * 0.5))
-        .collect();
-    let radii: Vec<Real> = (0..=n)
-        .map(|i| i as Real / n as Real)
-        .map(|t| r * (1.0 - t).powf(0.7).max(0.18))
-        .collect();
-    let body = capsule_chain(&pts, &radii, 0.002);
-    let stem = Sdf::smooth_union(
-        vec![
-            sphere(p(-l * 0.5 - 0.002, 0.0, 0.0), r * 0.85),
-            capsule(
-                p(-l * 0.5 - 0.004, 0.0, 0.0),
-                p(-l * 0.5 - 0.025, 0.0, 0.008),
-                0.0028,
-            ),
-        ],
-        0.004,
-    );
-    Sdf::smooth_union(vec![body.part(0), stem.part(1)], 0.003)
-}
-
-fn umbrella(c: &mut ShapeCtx<'_>) -> Sdf {
-    let l = c.size(0.255, 0.272);
-    let canopy_l = l * 0.62;
-    let z_top = l * 0.5;
-    let z_canopy0 = z_top - canopy_l - 0.01;
-    let cr = c.vary(0.022, 0.028);
-    let canopy = revolve(0.0, 0.0, z_canopy0, z_top - 0.01, |z| {
-        let s = (z - z_canopy0) / canopy_l;
-        cr * (1.0 - s).powf(0.8).max(0.2) * smoothstep(-0.1, 0.12, s).max(0.35)
-    });
-    let tip = cylinder(
-        p(0.0, 0.0, z_top - 0.015),
-        p(0.0, 0.0, z_top),
-        0.004,
-        0.0015,
-    );
-    let shaft_bottom = -l * 0.5 + 0.05;
-    let hook_r = c.vary(0.025, 0.03);
-    let handle = Sdf::Union(vec![
-        cylinder(
-            p(0.0, 0.0, shaft_bottom),
-            p(0.0, 0.0, z_canopy0 + 0.01),
-            0.0075,
-            0.0,
-        ),
-        clip(
-            torus(p(hook_r, 0.0, shaft_bottom), Vec3::y(), hook_r, 0.009),
-            Vec3::z(),
-            shaft_bottom,
-        ),
-    ]);
-    Sdf::smooth_union(vec![canopy.part(0), handle.part(1), tip.part(2)], 0.003)
-}
-
-fn frisbee(c: &mut ShapeCtx<'_>) -> Sdf {
-    let r = c.size(0.095, 0.105);
-    let dome = c.vary(0.012, 0.018);
-    let curve: Vec<[Real; 2]> = (0..=10)
-        .map(|i| i as Real / 10.0)
-        .map(|t| [r * 0.88 * t, dome * (1.0 - t * t)])
-        .collect();
-    let mut curve = curve;
-    curve.push([r, -0.004]);
-    curve.push([r - 0.004, -0.014]);
-    let split = curve.len() - 3;
-    let disc = shell(0.0, 0.0, curve[..=split].to_vec(), 0.005);
-    let rim = shell(0.0, 0.0, curve[split..].to_vec(), 0.005);
-    Sdf::smooth_union(vec![disc.part(0), rim.part(1)], 0.002)
-}
-
-fn chicken_leg(c: &mut ShapeCtx<'_>) -> Sdf {
-    let l = c.size(0.13, 0.15);
-    let mr = c.vary(0.022, 0.027);
-    let meat_l = l * 0.62;
-    let x0 = l * 0.5 - meat_l;
-    let meat = revolve_along(p(x0, 0.0, 0.0), Vec3::x(), meat_l, |t| {
-        let s = t / meat_l;
-        mr * (0.3 + 0.7 * (PI * s.powf(0.7)).sin().max(0.0))
-    });
-    let bone = Sdf::smooth_union(
-        vec![
-            cylinder(
-                p(-l * 0.5 + 0.008, 0.0, 0.0),
-                p(x0 + 0.02, 0.0, 0.0),
-                0.0055,
-                0.0,
-            ),
-            sphere(p(-l * 0.5 + 0.008, 0.005, 0.0), 0.0075),
-            sphere(p(-l * 0.5 + 0.008, -0.005, 0.0), 0.0075),
-        ],
-        0.004,
-    );
-    Sdf::smooth_union(vec![meat.part(0), bone.part(1)], 0.006)
-}
-
-fn toy_animal(c: &mut ShapeCtx<'_>) -> Sdf {
-    let l = c.size(0.085, 0.13);
-    let body_z = l * 0.45;
-    let body = ellipsoid(
-        p(0.0, 0.0, body_z),
-        Vec3::new(l * 0.3, l * 0.16, l * 0.15),
-        rot_z(0.0),
-    );
-    let head = sphere(p(l * 0.34, 0.0, body_z + l * 0.16), l * 0.13);
-    let leg_r = l * 0.055;
-    let mut legs = Vec::new();
-    for x in [-l * 0.18, l * 0.18] {
-        for y in [-l * 0.08, l * 0.08] {
-            legs.push(capsule(p(x, y, body_z - l * 0.05), p(x, y, leg_r), leg_r));
+    let diameter = c.size(0.17, 0.192);
+    let girth = c.vary(0.1, 0.17);
+    let taper = c.vary(0.1, 0.5);
+    let cap = c.vary(0.06, 0.16);
+    let stalk_l = c.vary(0.1, 0.22);
+    let stalk_r = c.vary(0.35, 0.55);
+    let husk: Vec<(Real, Real)> = if c.coin() {
+        let n = 2 + pick(c, 3);
+        let phase = c.vary(0.0, 2.0 * PI);
+        (0..n)
+            .map(|i| {
+                (
+                    phase + 2.0 * PI * i as Real / n as Real + c.vary(-0.3, 0.3),
+                    c.vary(0.35, 0.65),
+                )
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    sized(diameter, |s| {
+        let l = 0.18 * s;
+        let cob_l = l * (1.0 - stalk_l);
+        let r = girth * cob_l;
+        let x0 = -0.5 * l + stalk_l * l;
+        let u0 = 1.0 - cap;
+        let kernels = revolve_along(p(x0, 0.0, 0.0), Vec3::x(), cob_l, |t| {
+            let u = t / cob_l;
+            let end = if u > u0 {
+                (1.0 - ((u - u0) / cap).powi(2)).max(0.0).sqrt().max(0.15)
+            } else {
+                1.0
+            };
+            r * (1.0 - taper * u * u) * smoothstep(-0.1, 0.08, u).max(0.6) * end
+        });
+        let sr = stalk_r * r;
+        let mut stalk = vec![cylinder(
+            p(-0.5 * l, 0.0, 0.0),
+            p(x0 + 0.01 * s, 0.0, 0.0),
+            sr,
+            0.003 * s,
+        )];
+        for (a, len) in &husk {
+            let hl = len * l;
+            let rot = rot_x(*a) * rot_y(0.22);
+            let centre = rot_x(*a) * Vec3::new(x0 - 0.45 * hl, 0.0, 0.9 * sr);
+            stalk.push(ellipsoid(
+                centre.into(),
+                Vec3::new(0.5 * hl, 0.5 * r, 0.0035 * s),
+                rot,
+            ));
         }
-    }
-    let wag: UnitQuat = rot_z(c.vary(-0.4, 0.4));
-    let tail_end = wag * Vec3::new(-l * 0.45, 0.0, body_z + l * 0.14);
-    let tail = capsule(
-        p(-l * 0.26, 0.0, body_z + l * 0.04),
-        tail_end.into(),
-        l * 0.03,
-    );
-    Sdf::smooth_union(
-        vec![
-            body.part(0),
-            head.part(1),
-            Sdf::Union(legs).part(2),
-            tail.part(3),
-        ],
-        l * 0.04,
-    )
+        Sdf::smooth_union(
+            vec![kernels.part(0), Sdf::smooth_union(stalk, 0.004 * s).part(1)],
+            0.004 * s,
+        )
+    })
+}
+
+/// Chili: from a long thin cayenne (curved, the tip curling) to a short fat jalapeño (nearly
+/// straight, blunt), on a calyx with a stem bent up or down.
+fn chili(c: &mut ShapeCtx<'_>) -> Sdf {
+    let diameter = c.size(0.085, 0.13);
+    let girth = c.vary(0.05, 0.2);
+    let slender = 1.0 - (girth - 0.05) / 0.15;
+    let bend = c.vary(0.0, 0.5) * (0.3 + 0.7 * slender);
+    let curl = c.vary(0.0, 0.8) * slender;
+    let taper = c.vary(0.45, 1.2);
+    let tip = c.vary(0.12, 0.3);
+    let sway = c.vary(-0.08, 0.08);
+    let stem_l = c.vary(0.12, 0.28);
+    let stem_up = c.vary(-0.4, 0.7);
+    sized(diameter, |s| {
+        let l = 0.11 * s;
+        let r = girth * l;
+        let n = 10;
+        let pts: Vec<_> = (0..=n)
+            .map(|i| i as Real / n as Real)
+            .map(|t| {
+                let z = 0.5 * bend * l * t * t + curl * l * (t - 0.6).max(0.0).powi(2);
+                p(-0.5 * l + l * t, sway * l * (PI * t).sin(), z)
+            })
+            .collect();
+        let radii: Vec<Real> = (0..=n)
+            .map(|i| i as Real / n as Real)
+            .map(|t| {
+                let shoulder = 0.8 + 0.2 * smoothstep(0.0, 0.15, t);
+                (r * shoulder * (tip + (1.0 - tip) * (1.0 - t).powf(taper))).max(0.0025 * s)
+            })
+            .collect();
+        let body = capsule_chain(&pts, &radii, 0.002 * s);
+        let cap_r = (0.7 * r).max(0.0045 * s);
+        let cap_c = p(-0.5 * l - 0.5 * cap_r, 0.0, 0.0);
+        let sl = stem_l * l;
+        let mid = cap_c + Vec3::new(-0.5 * sl, 0.0, 0.1 * stem_up * sl);
+        let end = mid + Vec3::new(-0.5 * sl, 0.0, 0.5 * stem_up * sl);
+        let stem = Sdf::smooth_union(
+            vec![
+                sphere(cap_c, cap_r),
+                capsule(cap_c, mid, 0.003 * s),
+                capsule(mid, end, 0.0028 * s),
+            ],
+            0.004 * s,
+        );
+        Sdf::smooth_union(vec![body.part(0), stem.part(1)], 0.003 * s)
+    })
+}
+
+/// Umbrella, folded: a J hook, a straight grip or a straight grip with a knob; a fabric bundle
+/// slim or fat, fattest low or high, sometimes held by a strap with a snap tab; a short or long
+/// ferrule on top and more or less bare shaft between bundle and handle.
+fn umbrella(c: &mut ShapeCtx<'_>) -> Sdf {
+    let diameter = c.size(0.255, 0.278);
+    let handle_kind = if c.coin() { 0 } else { 1 + pick(c, 2) };
+    let strap = c.coin();
+    let canopy_frac = c.vary(0.5, 0.64);
+    let cr = c.vary(0.02, 0.03);
+    let bulge = c.vary(0.2, 0.5);
+    let top_r = c.vary(0.15, 0.35);
+    let tip_l = c.vary(0.012, 0.03);
+    let tip_r = c.vary(0.0035, 0.005);
+    let shaft_l = c.vary(0.008, 0.035);
+    let hook_r = c.vary(0.024, 0.032);
+    let hook_minor = c.vary(0.008, 0.0105);
+    let grip_l = c.vary(0.075, 0.1);
+    let grip_r = c.vary(0.011, 0.016);
+    let flare = c.vary(0.0, 0.3);
+    sized(diameter, |s| {
+        let big_l = 0.265 * s;
+        let z_top = big_l;
+        let rs = 0.005 * s;
+        let zc1 = z_top - tip_l * s;
+        let zc0 = zc1 - canopy_frac * big_l;
+        let cr = cr * s;
+        let canopy_r = move |z: Real| {
+            let u = ((z - zc0) / (zc1 - zc0)).clamp(0.0, 1.0);
+            let f = if u < bulge {
+                1.0
+            } else {
+                top_r + (1.0 - top_r) * (1.0 - (u - bulge) / (1.0 - bulge)).powf(0.9)
+            };
+            rs + (cr - rs) * smoothstep(0.0, 0.1, u) * f
+        };
+        let mut canopy = vec![revolve(0.0, 0.0, zc0, zc1, canopy_r)];
+        if strap {
+            let zs = zc0 + 0.5 * bulge * (zc1 - zc0) + 0.05 * (zc1 - zc0);
+            let band = canopy_r(zs);
+            canopy.push(torus(p(0.0, 0.0, zs), Vec3::z(), band, 0.0035 * s));
+            canopy.push(rbox(
+                p(band + 0.002 * s, 0.0, zs),
+                Vec3::new(0.003 * s, 0.007 * s, 0.009 * s),
+                0.0025 * s,
+                rot_z(0.0),
+            ));
+        }
+        let canopy = Sdf::smooth_union(canopy, 0.002 * s);
+        let tip = cylinder(
+            p(0.0, 0.0, zc1 - 0.006 * s),
+            p(0.0, 0.0, z_top),
+            tip_r * s,
+            0.0015 * s,
+        );
+        let zs0 = zc0 - shaft_l * s;
+        let mut handle = vec![cylinder(
+            p(0.0, 0.0, zs0 - 0.005 * s),
+            p(0.0, 0.0, zc0 + 0.01 * s),
+            rs,
+            0.0,
+        )];
+        match handle_kind {
+            0 => {
+                let (hr, hm) = (hook_r * s, hook_minor * s);
+                let zh = zs0 - 0.03 * s;
+                handle.push(cylinder(
+                    p(0.0, 0.0, zh),
+                    p(0.0, 0.0, zs0 + 0.002 * s),
+                    hm,
+                    0.0,
+                ));
+                handle.push(clip(
+                    torus(p(hr, 0.0, zh), Vec3::y(), hr, hm),
+                    Vec3::z(),
+                    zh,
+                ));
+                handle.push(sphere(p(2.0 * hr, 0.0, zh), hm));
+            }
+            _ => {
+                let (gl, gr) = (grip_l * s, grip_r * s);
+                handle.push(revolve(0.0, 0.0, zs0 - gl, zs0 + 0.002 * s, move |z| {
+                    let u = (z - (zs0 - gl)) / gl;
+                    let end = (1.0 - ((0.08 - u).max(0.0) / 0.08).powi(2)).max(0.0).sqrt();
+                    gr * (1.0 + flare * (1.0 - smoothstep(0.0, 0.5, u)))
+                        * end.max(0.3)
+                        * (1.0 - 0.3 * smoothstep(0.9, 1.0, u))
+                }));
+                if handle_kind == 2 {
+                    handle.push(sphere(p(0.0, 0.0, zs0 - gl), 1.2 * gr));
+                }
+            }
+        }
+        let handle = Sdf::smooth_union(handle, 0.003 * s);
+        Sdf::smooth_union(vec![canopy.part(0), handle.part(1), tip.part(2)], 0.003 * s)
+    })
+}
+
+/// Frisbee: a shell of revolution, its top from nearly flat to high-domed (with a flat
+/// plateau or not), the rim shallow or deep, its lip turned in or not, sometimes with flight
+/// rings on top.
+fn frisbee(c: &mut ShapeCtx<'_>) -> Sdf {
+    let diameter = c.size(0.205, 0.228);
+    let dome = c.vary(0.006, 0.03);
+    let plateau = c.vary(0.0, 0.55);
+    let rim_depth = c.vary(0.012, 0.036);
+    let lip = c.vary(0.0, 0.008);
+    let shoulder = c.vary(0.3, 0.55);
+    let t = c.vary(0.005, 0.0065);
+    let rings = pick(c, 3);
+    let ring_at = c.vary(0.55, 0.72);
+    sized(diameter, |s| {
+        let r = 0.108 * s;
+        let edge = 0.86 * r;
+        let top_z = |rho: Real| {
+            let u = ((rho - plateau * edge) / ((1.0 - plateau) * edge)).max(0.0);
+            dome * s * (1.0 - u * u)
+        };
+        let top: Vec<[Real; 2]> = (0..=12)
+            .map(|i| edge * i as Real / 12.0)
+            .map(|rho| [rho, top_z(rho)])
+            .collect();
+        let drop = shoulder * rim_depth * s;
+        let mut rim: Vec<[Real; 2]> = (0..=4)
+            .map(|k| 0.5 * PI * k as Real / 4.0)
+            .map(|a| [edge + (r - edge) * a.sin(), -drop * (1.0 - a.cos())])
+            .collect();
+        rim.push([r - lip * s, -rim_depth * s]);
+        let mut disc = vec![shell(0.0, 0.0, top, t * s)];
+        for k in 0..rings {
+            let rho = (ring_at + 0.08 * k as Real) * edge;
+            disc.push(torus(p(0.0, 0.0, top_z(rho)), Vec3::z(), rho, 0.0025 * s));
+        }
+        let disc = Sdf::smooth_union(disc, 0.002 * s);
+        let rim = shell(0.0, 0.0, rim, t * s);
+        Sdf::smooth_union(vec![disc.part(0), rim.part(1)], 0.002 * s)
+    })
+}
+
+/// Chicken leg (drumstick): a meat bulb fat or slim, fattest nearer the bone or the end,
+/// lopsided, sometimes crumbed (fried), on a bone of varying thickness and angle with a double
+/// knob.
+fn chicken_leg(c: &mut ShapeCtx<'_>) -> Sdf {
+    let diameter = c.size(0.125, 0.148);
+    let meat_frac = c.vary(0.5, 0.75);
+    let girth = c.vary(0.14, 0.23);
+    let peak = c.vary(0.45, 0.72);
+    let neck = c.vary(0.3, 0.42);
+    let end_round = c.vary(0.4, 0.9);
+    let lump = c.vary(0.0, 0.3);
+    let lump_dir = c.vary(0.0, 2.0 * PI);
+    let bone_r = c.vary(0.005, 0.0065);
+    let knob = c.vary(1.2, 1.6);
+    let tilt = c.vary(-0.15, 0.15);
+    let crumbs: Vec<(Real, Real, Real)> = if c.coin() {
+        (0..9)
+            .map(|_| (c.vary(0.2, 0.9), c.vary(0.0, 2.0 * PI), c.vary(0.22, 0.32)))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    sized(diameter, |s| {
+        let l = 0.137 * s;
+        let meat_l = meat_frac * l;
+        let mr = girth * l;
+        let x0 = 0.5 * l - meat_l;
+        let f = move |u: Real| {
+            if u < peak {
+                neck + (1.0 - neck) * (0.5 * PI * u / peak).sin().max(0.0).powf(0.8)
+            } else {
+                (0.5 * PI * (u - peak) / (1.0 - peak))
+                    .cos()
+                    .max(0.0)
+                    .powf(end_round)
+            }
+        };
+        let mut meat = vec![revolve_along(
+            p(x0, 0.0, 0.0),
+            Vec3::x(),
+            meat_l,
+            move |t| mr * f(t / meat_l),
+        )];
+        if lump > 0.02 {
+            meat.push(ellipsoid(
+                p(
+                    x0 + peak * meat_l,
+                    lump * mr * lump_dir.cos(),
+                    lump * mr * lump_dir.sin(),
+                ),
+                Vec3::new(0.4 * meat_l, 0.7 * mr, 0.7 * mr),
+                rot_z(0.0),
+            ));
+        }
+        for (u, a, size) in &crumbs {
+            let rho = 0.9 * mr * f(*u);
+            meat.push(sphere(
+                p(x0 + u * meat_l, rho * a.cos(), rho * a.sin()),
+                (size * mr).max(0.004 * s),
+            ));
+        }
+        let meat = Sdf::smooth_union(meat, 0.25 * mr);
+        let br = bone_r * s;
+        let dir = Vec3::new(tilt.cos(), tilt.sin(), 0.0);
+        let inner = p(x0 + 0.3 * meat_l, 0.0, 0.0);
+        let end = inner - dir * (0.3 * meat_l + x0 + 0.5 * l - knob * br);
+        let side = Vec3::new(-tilt.sin(), tilt.cos(), 0.0) * (0.8 * br);
+        let bone = Sdf::smooth_union(
+            vec![
+                cylinder(end, inner, br, 0.0),
+                sphere(end + side, knob * br),
+                sphere(end - side, knob * br),
+            ],
+            0.004 * s,
+        );
+        Sdf::smooth_union(vec![meat.part(0), bone.part(1)], 0.006 * s)
+    })
+}
+
+/// The proportions of one toy animal, in body lengths: body half extents, leg length and
+/// radius, neck length, angle from vertical and radius, head radius, snout length, radius and
+/// droop, ear style and size, tail length, radius and angle above the horizontal, and whether it
+/// has a trunk.
+struct Animal {
+    body: [Real; 3],
+    leg: [Real; 2],
+    neck: [Real; 3],
+    head: Real,
+    snout: [Real; 3],
+    ears: (u8, Real),
+    tail: [Real; 3],
+    trunk: bool,
+}
+
+/// Toy animal: a dog, cat, horse, giraffe, elephant or pig, each with its own proportions of
+/// body, legs, neck, head, snout, ears and tail, jittered, the tail wagging.
+fn toy_animal(c: &mut ShapeCtx<'_>) -> Sdf {
+    let diameter = c.size(0.09, 0.135);
+    let a = match pick(c, 6) {
+        0 => Animal {
+            body: [0.5, 0.2, 0.2],
+            leg: [0.32, 0.07],
+            neck: [0.15, 0.8, 0.1],
+            head: 0.15,
+            snout: [0.14, 0.07, 0.3],
+            ears: (2, 0.08),
+            tail: [0.28, 0.04, 0.7],
+            trunk: false,
+        },
+        1 => Animal {
+            body: [0.45, 0.17, 0.17],
+            leg: [0.3, 0.055],
+            neck: [0.08, 0.6, 0.09],
+            head: 0.14,
+            snout: [0.05, 0.06, 0.2],
+            ears: (1, 0.07),
+            tail: [0.42, 0.035, 1.2],
+            trunk: false,
+        },
+        2 => Animal {
+            body: [0.5, 0.17, 0.21],
+            leg: [0.55, 0.06],
+            neck: [0.38, 0.6, 0.09],
+            head: 0.1,
+            snout: [0.22, 0.07, 0.8],
+            ears: (1, 0.06),
+            tail: [0.32, 0.05, -1.0],
+            trunk: false,
+        },
+        3 => Animal {
+            body: [0.4, 0.15, 0.19],
+            leg: [0.7, 0.05],
+            neck: [0.85, 0.35, 0.07],
+            head: 0.08,
+            snout: [0.12, 0.055, 0.5],
+            ears: (1, 0.05),
+            tail: [0.28, 0.035, -1.1],
+            trunk: false,
+        },
+        4 => Animal {
+            body: [0.55, 0.32, 0.32],
+            leg: [0.32, 0.12],
+            neck: [0.04, 1.0, 0.2],
+            head: 0.24,
+            snout: [0.08, 0.1, 0.5],
+            ears: (3, 0.22),
+            tail: [0.22, 0.035, -1.1],
+            trunk: true,
+        },
+        _ => Animal {
+            body: [0.5, 0.3, 0.28],
+            leg: [0.16, 0.08],
+            neck: [0.03, 1.2, 0.2],
+            head: 0.2,
+            snout: [0.1, 0.09, 0.1],
+            ears: (1, 0.08),
+            tail: [0.12, 0.035, 0.6],
+            trunk: false,
+        },
+    };
+    let mut j = || c.vary(0.87, 1.15);
+    let body = [a.body[0] * j(), a.body[1] * j(), a.body[2] * j()];
+    let leg = [a.leg[0] * j(), a.leg[1] * j()];
+    let neck = [a.neck[0] * j(), a.neck[1] * j(), a.neck[2] * j()];
+    let head = a.head * j();
+    let snout = [a.snout[0] * j(), a.snout[1] * j(), a.snout[2]];
+    let ears = (a.ears.0, a.ears.1 * j());
+    let tail = [a.tail[0] * j(), a.tail[1] * j(), a.tail[2]];
+    let trunk = a.trunk;
+    let wag = c.vary(-0.5, 0.5);
+    let head_turn = c.vary(-0.3, 0.3);
+    sized(diameter, |s| {
+        let u = 0.1 * s;
+        let [hx, hy, hz] = body.map(|v| v * u);
+        let (leg_l, leg_r) = (leg[0] * u, leg[1] * u);
+        let zb = leg_l + 0.6 * hz;
+        let body_sdf = ellipsoid(p(0.0, 0.0, zb), Vec3::new(hx, hy, hz), rot_z(0.0));
+        let mut legs = Vec::new();
+        for x in [-0.62 * hx, 0.62 * hx] {
+            for y in [-0.55 * hy, 0.55 * hy] {
+                legs.push(capsule(p(x, y, zb - 0.2 * hz), p(x, y, leg_r), leg_r));
+            }
+        }
+        let neck_dir = Vec3::new(neck[1].sin(), 0.0, neck[1].cos());
+        let neck_base = p(0.78 * hx, 0.0, zb + 0.35 * hz);
+        let hr = head * u;
+        let head_c = neck_base + neck_dir * (neck[0] * u + 0.6 * hr);
+        let neck_sdf = capsule(neck_base, head_c, neck[2] * u);
+        let look = rot_z(head_turn);
+        let snout_dir = look * Vec3::new(snout[2].cos(), 0.0, -snout[2].sin());
+        let snout_end = head_c + snout_dir * (0.7 * hr + snout[0] * u);
+        let mut head_parts = vec![
+            sphere(head_c, hr),
+            capsule(head_c + snout_dir * (0.3 * hr), snout_end, snout[1] * u),
+        ];
+        if trunk {
+            let down = snout_end + Vec3::new(0.1 * hr, 0.0, -1.1 * hr);
+            let curl = down + Vec3::new(0.35 * hr, 0.0, -0.25 * hr);
+            head_parts.push(capsule(snout_end, down, 0.8 * snout[1] * u));
+            head_parts.push(capsule(down, curl, 0.65 * snout[1] * u));
+        }
+        let er = ears.1 * u;
+        for side in [-1.0, 1.0] {
+            let ear = match ears.0 {
+                // Pointed, upright.
+                1 => capsule(
+                    head_c + look * Vec3::new(-0.1 * hr, side * 0.5 * hr, 0.6 * hr),
+                    head_c + look * Vec3::new(-0.15 * hr, side * 0.6 * hr, 0.85 * hr + er),
+                    (0.4 * er).max(0.035 * u),
+                ),
+                // Floppy, hanging at the sides.
+                2 => ellipsoid(
+                    head_c + look * Vec3::new(-0.2 * hr, side * 0.85 * hr, 0.1 * hr),
+                    Vec3::new(0.5 * er, 0.04 * u, er),
+                    look,
+                ),
+                // Big, flat, spread (elephant).
+                _ => ellipsoid(
+                    head_c + look * Vec3::new(-0.45 * hr, side * 0.8 * hr, 0.1 * hr),
+                    Vec3::new(0.5 * er, 0.045 * u, 0.8 * er),
+                    look * rot_z(side * 0.5),
+                ),
+            };
+            head_parts.push(ear);
+        }
+        let tail_base = p(-0.9 * hx, 0.0, zb + 0.3 * hz);
+        let tail_dir = rot_z(wag) * Vec3::new(-tail[2].cos(), 0.0, tail[2].sin());
+        let tail_sdf = capsule(
+            tail_base,
+            tail_base + tail_dir * (tail[0] * u + 0.1 * hx),
+            (tail[1] * u).max(0.035 * u),
+        );
+        Sdf::smooth_union(
+            vec![
+                Sdf::smooth_union(vec![body_sdf, neck_sdf], 0.05 * u).part(0),
+                Sdf::smooth_union(head_parts, 0.03 * u).part(1),
+                Sdf::Union(legs).part(2),
+                tail_sdf.part(3),
+            ],
+            0.04 * u,
+        )
+    })
 }
