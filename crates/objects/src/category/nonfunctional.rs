@@ -603,8 +603,8 @@ fn orange(c: &mut ShapeCtx<'_>) -> Sdf {
 fn pear(c: &mut ShapeCtx<'_>) -> Sdf {
     let diameter = c.size(0.095, 0.117);
     let bulb_h = c.vary(0.9, 1.1);
-    let neck_r = c.vary(0.45, 0.72);
-    let neck_up = c.vary(0.75, 1.45);
+    let neck_r = c.vary(0.42, 0.66);
+    let neck_up = c.vary(0.9, 1.6);
     let neck_h = c.vary(1.2, 1.8);
     let lean = c.vary(-0.18, 0.18);
     let stem_l = c.vary(0.012, 0.032);
@@ -625,7 +625,7 @@ fn pear(c: &mut ShapeCtx<'_>) -> Sdf {
                     rot_y(0.5 * lean),
                 ),
             ],
-            0.9 * rb,
+            0.55 * rb,
         );
         let top = zn + rn * neck_h;
         let a = p(xn, 0.0, top - 0.005 * s);
@@ -687,11 +687,11 @@ fn carrot(c: &mut ShapeCtx<'_>) -> Sdf {
 /// down the sides or staying on top.
 fn donut(c: &mut ShapeCtx<'_>) -> Sdf {
     let diameter = c.size(0.078, 0.098);
-    let hole = c.vary(0.16, 0.32);
-    let flat = c.vary(0.0, 0.4);
-    let top_h = c.vary(0.55, 0.9);
+    let hole = c.vary(0.15, 0.4);
+    let flat = c.vary(0.0, 0.5);
+    let top_h = c.vary(0.45, 0.95);
     let bottom_h = c.vary(0.7, 1.0);
-    let ice_from = c.vary(-0.15, 0.45);
+    let ice_from = c.vary(0.1, 0.6);
     let ice_t = c.vary(0.002, 0.0035);
     sized(diameter, |s| {
         let ro = 0.044 * s;
