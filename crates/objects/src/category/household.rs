@@ -494,10 +494,12 @@ fn glasses_case(c: &mut ShapeCtx<'_>) -> Sdf {
     };
     let lid = clip(body(0.0), -Vec3::z(), -seam);
     let base = clip(body(lip), Vec3::z(), seam + 0.0005);
+    // The section's half width at the seam (the trapezoid narrows upwards).
+    let side = w * 0.5 * (1.0 - (1.0 - top_ratio) * (seam + h * 0.5) / h);
     let hinge_l = l * c.vary(0.25, 0.5);
     let hinge = cylinder(
-        p(-hinge_l * 0.5, -w * 0.5 + 0.0015, seam),
-        p(hinge_l * 0.5, -w * 0.5 + 0.0015, seam),
+        p(-hinge_l * 0.5, -side + 0.0015, seam),
+        p(hinge_l * 0.5, -side + 0.0015, seam),
         0.0035,
         0.001,
     );
@@ -505,7 +507,7 @@ fn glasses_case(c: &mut ShapeCtx<'_>) -> Sdf {
     if c.coin() {
         // A press clasp at the front.
         lid_parts.push(rbox(
-            p(0.0, w * 0.5 - 0.001, seam + 0.002),
+            p(0.0, side - 0.001, seam + 0.002),
             Vec3::new(0.008, 0.003, 0.005),
             0.0015,
             rot_z(0.0),
