@@ -472,7 +472,7 @@ fn dish(c: &mut ShapeCtx<'_>) -> Sdf {
 }
 
 fn facial_cream(c: &mut ShapeCtx<'_>) -> Sdf {
-    let r = c.size(0.025, 0.038);
+    let r = c.size(0.023, 0.04);
     let hb = 2.0 * r * c.vary(0.40, 0.58);
     let taper = c.vary(-0.06, 0.1);
     let rb = c.vary(0.003, 0.008);
