@@ -90,8 +90,8 @@ pub struct CategorySizePair {
     pub size_class: SizeClass,
     /// Ids of the instances in the pair.
     pub instance_ids: Vec<String>,
-    /// The representative: the non-held-out (neither test nor reserve) instance whose diagonal is closest to the pair's
-    /// median diagonal (ties to the lower index).
+    /// The representative: the instance, neither test nor reserve, whose diagonal is closest to
+    /// the pair's median diagonal (ties to the lower index).
     pub representative_id: String,
 }
 

@@ -172,7 +172,10 @@ fn splits_are_the_papers_and_keep_held_out_instances_out_of_training() {
                 assert_eq!(tests, 3, "{}: {tests} test instances", c.name);
                 assert_eq!(reserves, usize::from(real_robot), "{}", c.name);
                 *test_categories
-                    .entry((c.functionality == Functionality::Functional, c.exposure))
+                    .entry((
+                        c.functionality == Functionality::Functional,
+                        c.exposure == Exposure::Seen,
+                    ))
                     .or_insert(0) += 1;
             }
             BenchmarkRole::TrainOnly => {
@@ -193,6 +196,10 @@ fn splits_are_the_papers_and_keep_held_out_instances_out_of_training() {
         for i in &c.instances {
             if matches!(i.split, Split::Test | Split::Reserve | Split::UnseenReserve) {
                 assert!(!i.split.is_trainable(), "{}", i.id);
+            }
+            // Unseen categories keep pairs (for wider evaluation): their representative is an
+            // unseen-reserve instance, never a test or reserve one.
+            if matches!(i.split, Split::Test | Split::Reserve) {
                 assert!(
                     !i.representative,
                     "{}: a held-out instance is no representative",
@@ -201,7 +208,12 @@ fn splits_are_the_papers_and_keep_held_out_instances_out_of_training() {
             }
         }
     }
-    let at = |f: bool, e: Exposure| test_categories.get(&(f, e)).copied().unwrap_or(0);
+    let at = |f: bool, e: Exposure| {
+        test_categories
+            .get(&(f, e == Exposure::Seen))
+            .copied()
+            .unwrap_or(0)
+    };
     assert_eq!(
         [
             at(true, Exposure::Seen),
