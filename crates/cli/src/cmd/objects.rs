@@ -368,14 +368,20 @@ fn category_names(pool: &ObjectPool, categories: &str) -> anyhow::Result<Vec<Str
     Ok(v)
 }
 
-fn spread(args: &PoolArgs, categories: &str, json: bool) -> anyhow::Result<()> {
-    let pool = args.pool()?;
-    let names = category_names(&pool, categories)?;
-    let bar = indicatif::ProgressBar::new(names.len() as u64);
+/// A progress bar over categories (drawn on a terminal only).
+fn category_bar(len: usize) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(len as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} categories  {msg}")
             .expect("template is valid"),
     );
+    bar
+}
+
+fn spread(args: &PoolArgs, categories: &str, json: bool) -> anyhow::Result<()> {
+    let pool = args.pool()?;
+    let names = category_names(&pool, categories)?;
+    let bar = category_bar(names.len());
     let mut rows = Vec::with_capacity(names.len());
     for name in &names {
         bar.set_message(name.clone());
@@ -434,11 +440,7 @@ fn sheet(
         .and_then(|parent| out_dir.strip_prefix(parent).ok())
         .map(|p| p.to_path_buf())
         .unwrap_or_else(|| out_dir.to_path_buf());
-    let bar = indicatif::ProgressBar::new(names.len() as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} categories  {msg}")
-            .expect("template is valid"),
-    );
+    let bar = category_bar(names.len());
     for name in &names {
         bar.set_message(name.clone());
         let c = pool.category(name)?;

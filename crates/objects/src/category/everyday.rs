@@ -10,7 +10,7 @@
 //! whose sharp union is the body again.
 
 use super::shapes::*;
-use super::{CategorySpec, Exposure, Functionality, ShapeCtx};
+use super::{CategorySpec, Exposure, Functionality, Group, ShapeCtx};
 use crate::part::PartRole::{Avoid, Neutral, Use};
 use crate::sdf::Sdf;
 use odg_core::math::{Iso3, Point3, Real, UnitQuat, Vec3};
@@ -30,29 +30,15 @@ const TAN: [u8; 3] = [205, 165, 120];
 const PINK: [u8; 3] = [235, 170, 185];
 const CREAM: [u8; 3] = [245, 235, 215];
 
-fn spec(
-    name: &'static str,
-    parts: &'static [crate::part::PartDef],
-    canonical_frame: &'static str,
-    designed_size_classes: u8,
-    min_feature_m: Real,
-    build: fn(&mut ShapeCtx<'_>) -> Sdf,
-) -> CategorySpec {
-    CategorySpec {
-        name,
-        functionality: Functionality::Functional,
-        exposure: Exposure::Seen,
-        parts,
-        canonical_frame,
-        designed_size_classes,
-        min_feature_m,
-        build,
-    }
-}
+/// Every category of this table: functional, seen.
+const GROUP: Group = Group {
+    functionality: Functionality::Functional,
+    exposure: Exposure::Seen,
+};
 
 pub(super) fn categories() -> Vec<CategorySpec> {
     vec![
-        spec(
+        GROUP.spec(
             "dish",
             &[
                 part!(
@@ -73,7 +59,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.0045,
             dish,
         ),
-        spec(
+        GROUP.spec(
             "facial_cream",
             &[
                 part!(
@@ -94,7 +80,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.006,
             facial_cream,
         ),
-        spec(
+        GROUP.spec(
             "camera",
             &[
                 part!("body", Neutral, &["hold the camera body"], BLACK),
@@ -113,7 +99,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.004,
             camera,
         ),
-        spec(
+        GROUP.spec(
             "hair_dryer",
             &[
                 part!(
@@ -135,7 +121,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.005,
             hair_dryer,
         ),
-        spec(
+        GROUP.spec(
             "hand_cream",
             &[
                 part!(
@@ -158,7 +144,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.004,
             hand_cream,
         ),
-        spec(
+        GROUP.spec(
             "rubik_cube",
             &[
                 part!(
@@ -188,7 +174,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.006,
             rubik_cube,
         ),
-        spec(
+        GROUP.spec(
             "mouse",
             &[
                 part!(
@@ -212,7 +198,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.006,
             mouse,
         ),
-        spec(
+        GROUP.spec(
             "shampoo",
             &[
                 part!(
@@ -233,7 +219,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.006,
             shampoo,
         ),
-        spec(
+        GROUP.spec(
             "shoe",
             &[
                 part!("sole", Neutral, &["set the shoe down"], GREY),
@@ -261,7 +247,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.005,
             shoe,
         ),
-        spec(
+        GROUP.spec(
             "tape_measure",
             &[
                 part!(
@@ -289,7 +275,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.0035,
             tape_measure,
         ),
-        spec(
+        GROUP.spec(
             "wallet",
             &[
                 part!(

@@ -8,7 +8,7 @@
 //! and varieties (a loaf or a baguette, a whole pie or a slice).
 
 use super::shapes::*;
-use super::{CategorySpec, Exposure, Functionality, ShapeCtx};
+use super::{CategorySpec, Exposure, Functionality, Group, ShapeCtx};
 use crate::part::PartRole::Neutral;
 use crate::sdf::Sdf;
 use odg_core::math::{Point3, Real, UnitQuat, Vec3};
@@ -37,29 +37,15 @@ const TOMATO_SAUCE: [u8; 3] = [210, 70, 40];
 const SWEET_POTATO: [u8; 3] = [165, 80, 70];
 const BLUE: [u8; 3] = [60, 110, 210];
 
-fn spec(
-    name: &'static str,
-    parts: &'static [crate::part::PartDef],
-    canonical_frame: &'static str,
-    designed_size_classes: u8,
-    min_feature_m: Real,
-    build: fn(&mut ShapeCtx<'_>) -> Sdf,
-) -> CategorySpec {
-    CategorySpec {
-        name,
-        functionality: Functionality::NonFunctional,
-        exposure: Exposure::Seen,
-        parts,
-        canonical_frame,
-        designed_size_classes,
-        min_feature_m,
-        build,
-    }
-}
+/// Every category of this table: nonfunctional, seen.
+const GROUP: Group = Group {
+    functionality: Functionality::NonFunctional,
+    exposure: Exposure::Seen,
+};
 
 pub(super) fn categories() -> Vec<CategorySpec> {
     vec![
-        spec(
+        GROUP.spec(
             "bread",
             &[
                 part!(
@@ -75,7 +61,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.008,
             bread,
         ),
-        spec(
+        GROUP.spec(
             "cake",
             &[
                 part!("layers", Neutral, &["pick up the cake"], SPONGE),
@@ -86,7 +72,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.005,
             cake,
         ),
-        spec(
+        GROUP.spec(
             "candy",
             &[
                 part!("sweet", Neutral, &["pick up the candy"], PINK),
@@ -102,7 +88,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.004,
             candy,
         ),
-        spec(
+        GROUP.spec(
             "hamburger",
             &[
                 part!("bun_top", Neutral, &["pick up the hamburger"], CRUST),
@@ -120,7 +106,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.004,
             hamburger,
         ),
-        spec(
+        GROUP.spec(
             "egg_tart",
             &[
                 part!("pastry", Neutral, &["pick up the egg tart"], PALE_CRUST),
@@ -131,7 +117,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.005,
             egg_tart,
         ),
-        spec(
+        GROUP.spec(
             "hot_dog",
             &[
                 part!("bun", Neutral, &["pick up the hot dog"], PALE_CRUST),
@@ -142,7 +128,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.006,
             hot_dog,
         ),
-        spec(
+        GROUP.spec(
             "onion",
             &[
                 part!(
@@ -159,7 +145,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.004,
             onion,
         ),
-        spec(
+        GROUP.spec(
             "mango",
             &[
                 part!(
@@ -176,7 +162,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.006,
             mango,
         ),
-        spec(
+        GROUP.spec(
             "peach",
             &[
                 part!(
@@ -192,7 +178,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.006,
             peach,
         ),
-        spec(
+        GROUP.spec(
             "mangosteen",
             &[
                 part!(
@@ -208,7 +194,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.005,
             mangosteen,
         ),
-        spec(
+        GROUP.spec(
             "pie",
             &[
                 part!("crust", Neutral, &["pick up the pie"], CRUST),
@@ -219,7 +205,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.006,
             pie,
         ),
-        spec(
+        GROUP.spec(
             "pitaya",
             &[
                 part!(
@@ -235,7 +221,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.005,
             pitaya,
         ),
-        spec(
+        GROUP.spec(
             "pizza",
             &[
                 part!("crust", Neutral, &["pick up the pizza"], PALE_CRUST),
@@ -246,7 +232,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.008,
             pizza,
         ),
-        spec(
+        GROUP.spec(
             "sweet_potato",
             &[
                 part!(
@@ -267,7 +253,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.006,
             sweet_potato,
         ),
-        spec(
+        GROUP.spec(
             "pomegranate",
             &[
                 part!(
@@ -283,7 +269,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.005,
             pomegranate,
         ),
-        spec(
+        GROUP.spec(
             "sausage",
             &[
                 part!(

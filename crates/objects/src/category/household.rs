@@ -6,7 +6,7 @@
 //! Sizes follow typical real objects; each generator's comment gives the dimensions it aims at.
 
 use super::shapes::*;
-use super::{CategorySpec, Exposure, Functionality, ShapeCtx};
+use super::{CategorySpec, Exposure, Functionality, Group, ShapeCtx};
 use crate::part::PartRole::Neutral;
 use crate::sdf::Sdf;
 use odg_core::math::{Real, Vec3};
@@ -25,29 +25,15 @@ const DARK: [u8; 3] = [70, 75, 80];
 const RED: [u8; 3] = [200, 40, 35];
 const AMBER: [u8; 3] = [200, 120, 30];
 
-fn spec(
-    name: &'static str,
-    parts: &'static [crate::part::PartDef],
-    canonical_frame: &'static str,
-    designed_size_classes: u8,
-    min_feature_m: Real,
-    build: fn(&mut ShapeCtx<'_>) -> Sdf,
-) -> CategorySpec {
-    CategorySpec {
-        name,
-        functionality: Functionality::NonFunctional,
-        exposure: Exposure::Seen,
-        parts,
-        canonical_frame,
-        designed_size_classes,
-        min_feature_m,
-        build,
-    }
-}
+/// Every category of this table: nonfunctional, seen.
+const GROUP: Group = Group {
+    functionality: Functionality::NonFunctional,
+    exposure: Exposure::Seen,
+};
 
 pub(super) fn categories() -> Vec<CategorySpec> {
     vec![
-        spec(
+        GROUP.spec(
             "belt",
             &[
                 part!(
@@ -69,7 +55,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.0042,
             belt,
         ),
-        spec(
+        GROUP.spec(
             "calculator",
             &[
                 part!(
@@ -86,7 +72,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.004,
             calculator,
         ),
-        spec(
+        GROUP.spec(
             "flower_pot",
             &[
                 part!(
@@ -102,7 +88,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.006,
             flower_pot,
         ),
-        spec(
+        GROUP.spec(
             "glasses_case",
             &[
                 part!(
@@ -119,7 +105,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.004,
             glasses_case,
         ),
-        spec(
+        GROUP.spec(
             "handbag",
             &[
                 part!(
@@ -141,7 +127,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.008,
             handbag,
         ),
-        spec(
+        GROUP.spec(
             "keyboard",
             &[
                 part!(
@@ -158,7 +144,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.005,
             keyboard,
         ),
-        spec(
+        GROUP.spec(
             "medicine_bottle",
             &[
                 part!(
@@ -175,7 +161,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.004,
             medicine_bottle,
         ),
-        spec(
+        GROUP.spec(
             "timer",
             &[
                 part!(
@@ -191,7 +177,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.004,
             timer,
         ),
-        spec(
+        GROUP.spec(
             "power_strip",
             &[
                 part!(
@@ -213,7 +199,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.005,
             power_strip,
         ),
-        spec(
+        GROUP.spec(
             "tissue",
             &[
                 part!(

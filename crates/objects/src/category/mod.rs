@@ -92,6 +92,36 @@ impl std::fmt::Debug for CategorySpec {
     }
 }
 
+/// The split shared by every category of one table (the tables are grouped by it).
+pub(super) struct Group {
+    pub functionality: Functionality,
+    pub exposure: Exposure,
+}
+
+impl Group {
+    /// A category of this group.
+    pub(super) const fn spec(
+        &self,
+        name: &'static str,
+        parts: &'static [PartDef],
+        canonical_frame: &'static str,
+        designed_size_classes: u8,
+        min_feature_m: Real,
+        build: fn(&mut ShapeCtx<'_>) -> Sdf,
+    ) -> CategorySpec {
+        CategorySpec {
+            name,
+            functionality: self.functionality,
+            exposure: self.exposure,
+            parts,
+            canonical_frame,
+            designed_size_classes,
+            min_feature_m,
+            build,
+        }
+    }
+}
+
 /// Shorthand used by the category tables: a `PartDef` literal (promotable to `'static`).
 macro_rules! part {
     ($name:expr, $role:expr, $affords:expr, $colour:expr) => {

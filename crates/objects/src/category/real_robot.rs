@@ -3,7 +3,7 @@
 //! task-oriented) and unseen: no model trains on them, they form a reserve evaluation split.
 
 use super::shapes::*;
-use super::{CategorySpec, Exposure, Functionality, ShapeCtx};
+use super::{CategorySpec, Exposure, Functionality, Group, ShapeCtx};
 use crate::part::PartRole::{Avoid, Neutral, Use};
 use crate::sdf::Sdf;
 use odg_core::math::{Iso3, Real, UnitQuat, Vec3};
@@ -19,29 +19,15 @@ const KRAFT: [u8; 3] = [190, 150, 100];
 const YELLOW: [u8; 3] = [235, 200, 50];
 const GLASS: [u8; 3] = [170, 205, 220];
 
-fn spec(
-    name: &'static str,
-    parts: &'static [crate::part::PartDef],
-    canonical_frame: &'static str,
-    designed_size_classes: u8,
-    min_feature_m: Real,
-    build: fn(&mut ShapeCtx<'_>) -> Sdf,
-) -> CategorySpec {
-    CategorySpec {
-        name,
-        functionality: Functionality::Functional,
-        exposure: Exposure::Unseen,
-        parts,
-        canonical_frame,
-        designed_size_classes,
-        min_feature_m,
-        build,
-    }
-}
+/// Every category of this table: functional, unseen.
+const GROUP: Group = Group {
+    functionality: Functionality::Functional,
+    exposure: Exposure::Unseen,
+};
 
 pub(super) fn categories() -> Vec<CategorySpec> {
     vec![
-        spec(
+        GROUP.spec(
             "rice_paddle",
             &[
                 part!(
@@ -62,7 +48,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.005,
             rice_paddle,
         ),
-        spec(
+        GROUP.spec(
             "dustpan",
             &[
                 part!(
@@ -84,7 +70,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.006,
             dustpan,
         ),
-        spec(
+        GROUP.spec(
             "bouquet",
             &[
                 part!("flowers", Avoid, &["smell the flowers"], PINK),
@@ -106,7 +92,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.006,
             bouquet,
         ),
-        spec(
+        GROUP.spec(
             "pitcher",
             &[
                 part!(
@@ -132,7 +118,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.005,
             pitcher,
         ),
-        spec(
+        GROUP.spec(
             "small_bucket",
             &[
                 part!(

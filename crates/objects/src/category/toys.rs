@@ -4,7 +4,7 @@
 //! and seen; see `toy_car` in `nonfunctional.rs` for the original of this style.
 
 use super::shapes::*;
-use super::{CategorySpec, Exposure, Functionality, ShapeCtx};
+use super::{CategorySpec, Exposure, Functionality, Group, ShapeCtx};
 use crate::part::PartRole::Neutral;
 use crate::sdf::Sdf;
 use odg_core::math::{Real, Vec3};
@@ -20,29 +20,15 @@ const GREY: [u8; 3] = [140, 140, 145];
 const ORANGE: [u8; 3] = [240, 140, 30];
 const SKY: [u8; 3] = [150, 200, 235];
 
-fn spec(
-    name: &'static str,
-    parts: &'static [crate::part::PartDef],
-    canonical_frame: &'static str,
-    designed_size_classes: u8,
-    min_feature_m: Real,
-    build: fn(&mut ShapeCtx<'_>) -> Sdf,
-) -> CategorySpec {
-    CategorySpec {
-        name,
-        functionality: Functionality::NonFunctional,
-        exposure: Exposure::Seen,
-        parts,
-        canonical_frame,
-        designed_size_classes,
-        min_feature_m,
-        build,
-    }
-}
+/// Every category of this table: nonfunctional, seen.
+const GROUP: Group = Group {
+    functionality: Functionality::NonFunctional,
+    exposure: Exposure::Seen,
+};
 
 pub(super) fn categories() -> Vec<CategorySpec> {
     vec![
-        spec(
+        GROUP.spec(
             "toy_boat",
             &[
                 part!(
@@ -59,7 +45,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.006,
             toy_boat,
         ),
-        spec(
+        GROUP.spec(
             "toy_train",
             &[
                 part!(
@@ -76,7 +62,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.006,
             toy_train,
         ),
-        spec(
+        GROUP.spec(
             "toy_bus",
             &[
                 part!(
@@ -93,7 +79,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.006,
             toy_bus,
         ),
-        spec(
+        GROUP.spec(
             "toy_truck",
             &[
                 part!(
@@ -110,7 +96,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.006,
             toy_truck,
         ),
-        spec(
+        GROUP.spec(
             "toy_motorcycle",
             &[
                 part!(
@@ -128,7 +114,7 @@ pub(super) fn categories() -> Vec<CategorySpec> {
             0.006,
             toy_motorcycle,
         ),
-        spec(
+        GROUP.spec(
             "toy_plane",
             &[
                 part!(
