@@ -323,7 +323,7 @@ mod tests {
             euler_steps: 10,
             model_seconds: 0.5,
             points: vec![[0.0, 0.0, 0.1], [0.0, 0.1, 0.0]],
-            affordance: vec![0.2, 0.9],
+            affordance: vec![0.25, 0.75],
         });
         let mut v: serde_json::Value = serde_json::to_value(&file).unwrap();
         v["grasps"] = serde_json::json!([{
@@ -336,7 +336,7 @@ mod tests {
         assert_eq!(parsed.len(), 1);
         assert_eq!(back.generation, file.generation);
         assert_eq!(back.grasps[0].png.as_deref(), Some("grasp_00.png"));
-        let e = GraspFile::parse(&text.replace("0.9", "1.5"))
+        let e = GraspFile::parse(&text.replace("0.75", "1.5"))
             .unwrap_err()
             .to_string();
         assert!(e.contains("generation.affordance[1]"), "{e}");

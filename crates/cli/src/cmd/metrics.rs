@@ -386,7 +386,7 @@ fn bench(args: BenchArgs) -> Result<()> {
         bail!("--grasps 0: expected at least one grasp");
     }
     let t0 = Instant::now();
-    let (object_path, object) = load_object(&args.object, &config)?;
+    let (object_path, object) = load_object(&args.object, None, &config)?;
     let prepare_s = t0.elapsed().as_secs_f64();
     let hand = MetricsHand::try_new(args.object.keypoints)?;
     // Palm centre in the root frame: the centroid of the root link's surface vertices.
