@@ -334,7 +334,7 @@ fn grasp_with_the_default_model_returns_ten_finite_grasps() {
         );
     }
     assert!(
-        v["model"]
+        v["generation"]["model"]
             .as_str()
             .expect("model")
             .ends_with("models/default")

@@ -128,6 +128,12 @@ fn demos_then_transfer_writes_align_shards_and_resumes() {
     )
     .unwrap();
     let curated = file["demonstrations"].as_array().unwrap();
+    let small_can_rep = odg_objects::ObjectPool::builtin()
+        .category("can")
+        .unwrap()
+        .pairs[0]
+        .representative_id
+        .clone();
     assert_eq!(yielded["kept"].as_u64().unwrap() as usize, curated.len());
     assert_eq!(yielded["candidates"], 8);
     assert_eq!(yielded["synth_config"]["max_candidates_per_grasp"], 8);
@@ -159,7 +165,7 @@ fn demos_then_transfer_writes_align_shards_and_resumes() {
     assert!(
         curated
             .iter()
-            .all(|d| d["provenance"] == "curated-synthetic" && d["object_id"] == "can/005")
+            .all(|d| d["provenance"] == "curated-synthetic" && d["object_id"] == small_can_rep)
     );
     // A rerun with a second round continues the pair from candidate 8 when it kept none
     // (the same settings otherwise), and skips it when it kept its one; other settings

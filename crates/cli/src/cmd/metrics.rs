@@ -161,11 +161,14 @@ fn load_object(
         );
     };
     let path = PathBuf::from(given);
-    let (mut mesh, mut parts, default_name): (Mesh, _, String) = if path.is_file() {
+    // A pool id has a slash and no extension, and names no file; anything else is a mesh
+    // path, and the loader names what is wrong with it (missing, unknown format, NaN).
+    let is_pool_id = given.contains('/') && path.extension().is_none() && !path.exists();
+    let (mut mesh, mut parts, default_name): (Mesh, _, String) = if !is_pool_id {
         let loaded =
             odg_geom::io::load_mesh_with_parts(&path).context("loading the object mesh")?;
         (loaded.mesh, loaded.parts, default_object_name(&path))
-    } else if given.contains('/') && !given.contains('.') {
+    } else {
         let pool = odg_objects::ObjectPool::builtin();
         let asset = pool.asset(given).with_context(|| {
             format!("--object {given:?}: neither a mesh file nor a built-in pool id (see `opendexgrasp objects list`)")
@@ -175,8 +178,6 @@ fn load_object(
             face_part: asset.face_parts.clone(),
         };
         (asset.mesh, Some(labels), asset.category.clone())
-    } else {
-        bail!("--object {given:?}: no such mesh file (and not a built-in id such as mug/003)");
     };
     if let Some(mm) = o.weld_mm {
         let w = weld_vertices(&mesh, mm * 1e-3).with_context(|| format!("--weld-mm {mm}"))?;
