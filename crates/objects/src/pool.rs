@@ -317,7 +317,7 @@ impl ObjectPool {
         &self.config
     }
 
-    /// Every category, in a fixed order (functional first).
+    /// Every category, in a fixed order (the order of [`builtin_categories`]).
     pub fn categories(&self) -> &[CategoryInfo] {
         &self.infos
     }

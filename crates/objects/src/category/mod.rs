@@ -143,9 +143,10 @@ mod real_robot;
 pub mod shapes;
 mod toys;
 
-/// Every built-in category, functional first, in a fixed order: the original tables first
-/// (their order is part of the pool's identity), then the categories added for the paper's full
-/// test set, then the real-robot reserve.
+/// Every built-in category in a fixed order: the functional ones (the original table, then the
+/// everyday ones added for the paper's full test set), the non-functional ones (the original
+/// table, then food, household objects and toys), then the real-robot reserve. Instances do not
+/// depend on the order (their streams are keyed by category name).
 pub fn builtin_categories() -> Vec<CategorySpec> {
     let mut v = functional::categories();
     v.extend(everyday::categories());
