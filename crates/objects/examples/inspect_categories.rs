@@ -12,13 +12,20 @@ use rayon::prelude::*;
 use std::path::PathBuf;
 
 fn main() {
+    if let Err(e) = run() {
+        eprintln!("inspect_categories: {e}");
+        std::process::exit(2);
+    }
+}
+
+fn run() -> Result<(), String> {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
     let mut out = PathBuf::from("/tmp/inspect");
     if let Some(i) = args.iter().position(|a| a == "--out") {
-        out = PathBuf::from(args.get(i + 1).expect("--out DIR"));
+        out = PathBuf::from(args.get(i + 1).ok_or("--out needs a folder: --out DIR")?);
         args.drain(i..i + 2);
     }
-    std::fs::create_dir_all(&out).expect("creating the output folder");
+    std::fs::create_dir_all(&out).map_err(|e| format!("creating {}: {e}", out.display()))?;
     let pool = ObjectPool::builtin();
     let names: Vec<String> = if args.is_empty() || args[0] == "all" {
         pool.categories().iter().map(|c| c.name.clone()).collect()
@@ -35,7 +42,7 @@ fn main() {
                 continue;
             }
         };
-        let spec = find_category(name).unwrap();
+        let spec = find_category(name).ok_or(format!("{name}: no such category"))?;
         println!(
             "== {} ({:?}, {:?}, role {:?}): σ(diagonal) = {:.2} cm, {} size classes (designed {})",
             c.name,
@@ -101,7 +108,7 @@ fn main() {
                 }];
                 let views = ObjectView::ALL
                     .iter()
-                    .map(|v| object_view(&coloured, *v, &cfg).expect("rendering"))
+                    .filter_map(|v| object_view(&coloured, *v, &cfg).ok())
                     .collect();
                 (format!("   {} {line}", i.id), views)
             })
@@ -116,7 +123,9 @@ fn main() {
         }
         if let Some(sheet) = Image::tile(&images, 6, 4, [255, 255, 255]) {
             let path = out.join(format!("{}.png", c.name));
-            sheet.save_png(&path).expect("writing the sheet");
+            sheet
+                .save_png(&path)
+                .map_err(|e| format!("writing {}: {e}", path.display()))?;
             println!(
                 "   views (front, side, top per instance): {}",
                 path.display()
@@ -136,4 +145,5 @@ fn main() {
     if failures > 0 {
         std::process::exit(1);
     }
+    Ok(())
 }

@@ -416,22 +416,7 @@ fn sheet(
     size_px: u32,
 ) -> anyhow::Result<()> {
     let pool = args.pool()?;
-    let names: Vec<String> = if categories == "all" {
-        pool.categories().iter().map(|c| c.name.clone()).collect()
-    } else {
-        let mut v = Vec::new();
-        for n in categories
-            .split(',')
-            .map(str::trim)
-            .filter(|n| !n.is_empty())
-        {
-            v.push(pool.category(n).context("--categories")?.name.clone());
-        }
-        v
-    };
-    if names.is_empty() {
-        bail!("--categories {categories:?}: no category named");
-    }
+    let names = category_names(&pool, categories)?;
     std::fs::create_dir_all(out_dir).with_context(|| format!("creating {}", out_dir.display()))?;
     let mut table =
         String::from("| category | split | instance | front · side · top |\n|---|---|---|---|\n");
