@@ -23,6 +23,16 @@ pub enum BaselineError {
     /// The grasp source could not load or run the model. Fix: see the reason.
     #[error("{0}")]
     Model(String),
+    /// The retrieval baseline's data folder or objects could not be read. Fix: see the reason.
+    #[error("retrieval: {0}")]
+    Retrieval(String),
+}
+
+impl BaselineError {
+    /// A retrieval error with its reason.
+    pub(crate) fn msg(reason: impl Into<String>) -> Self {
+        BaselineError::Retrieval(reason.into())
+    }
 }
 
 /// Result alias.

@@ -30,6 +30,38 @@ pub struct GraspEntry {
     /// The grasp's picture, a file name beside the grasp file (written by `grasp`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub png: Option<String>,
+    /// Where the grasp comes from: `model` (the sampler), `model+refine` (refined after
+    /// sampling), `retrieval` (a training grasp of the nearest object).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub source: Option<String>,
+    /// What validation found (written by `grasp --validate`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub check: Option<GraspCheck>,
+}
+
+/// The checks one grasp went through (`grasp --validate`): the synthesis's filters and both
+/// MuJoCo protocols.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GraspCheck {
+    /// `kept` (passed everything), or the first check it failed: `energy`, `penetration`,
+    /// `dropped`, `sim-error`.
+    pub verdict: String,
+    /// The paper's protocol held, and the object's displacement under it, metres.
+    pub paper_success: bool,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub paper_displacement_m: Option<f64>,
+    /// All six directions held.
+    pub six_direction_success: bool,
+    /// Deepest hand surface point inside the object, metres.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub penetration_depth_m: Option<f64>,
+    /// Force-closure energy and contact distance at the grasp (the synthesis's E_fc, E_dis).
+    pub force_closure: f64,
+    pub contact_distance_m: f64,
+    /// The object parts the hand touches (distinct, in order of first contact share).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub contact_parts: Vec<String>,
 }
 
 /// A file of grasps on one object.
@@ -89,6 +121,23 @@ pub struct Generation {
     /// Predicted affordance per point, in `points` order, in `[0, 1]`.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub affordance: Vec<f32>,
+    /// Whether the samples were refined (`--refine`), and the seconds it took.
+    #[serde(default)]
+    pub refined: bool,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub refine_seconds: Option<f64>,
+    /// With `--validate`: how many candidates were drawn and checked, how many passed, and the
+    /// seconds the checks took; the file holds the best that passed, never a failure.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub candidates_tried: Option<usize>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub candidates_passed: Option<usize>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub validate_seconds: Option<f64>,
+    /// With `--validate`: how many candidates failed at each check (`energy`, `penetration`,
+    /// `dropped`, `sim-error`).
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub failed_checks: std::collections::BTreeMap<String, usize>,
 }
 
 /// A parsed grasp with its optional pregrasp and squeeze.
@@ -220,6 +269,23 @@ impl GraspFile {
             }
         }
         for (i, g) in file.grasps.iter().enumerate() {
+            if let Some(c) = &g.check {
+                let finite = [
+                    Some(c.force_closure),
+                    Some(c.contact_distance_m),
+                    c.paper_displacement_m,
+                    c.penetration_depth_m,
+                ]
+                .into_iter()
+                .flatten()
+                .all(f64::is_finite);
+                if !finite {
+                    return Err(CoreError::GraspFile {
+                        path: "<input>".into(),
+                        reason: format!("grasps[{i}].check has a non-finite number: {c:?}"),
+                    });
+                }
+            }
             if let Some(q) = &g.qpos
                 && let Some(k) = q.iter().position(|v| !v.is_finite())
             {
@@ -324,6 +390,7 @@ mod tests {
             model_seconds: 0.5,
             points: vec![[0.0, 0.0, 0.1], [0.0, 0.1, 0.0]],
             affordance: vec![0.25, 0.75],
+            ..Default::default()
         });
         let mut v: serde_json::Value = serde_json::to_value(&file).unwrap();
         v["grasps"] = serde_json::json!([{

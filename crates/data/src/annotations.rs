@@ -176,6 +176,11 @@ pub(crate) fn read_scale_shards(
             reason: "not a folder (expected the output folder of `opendexgrasp synth`)".into(),
         });
     }
+    // A sealed folder (the committed `data/opendex-scale`) must match its manifest.
+    odg_synth::manifest::verify(dir).map_err(|e| DataError::BadInput {
+        path: dir.to_path_buf(),
+        reason: e.to_string(),
+    })?;
     let mut paths: Vec<PathBuf> = std::fs::read_dir(dir)
         .map_err(DataError::io(dir))?
         .filter_map(|e| e.ok().map(|e| e.path()))

@@ -15,6 +15,8 @@
 //! # Ok(()) }
 //! ```
 
+pub mod refine;
+
 use std::path::{Path, PathBuf};
 
 use burn::prelude::*;
@@ -102,6 +104,15 @@ pub enum InferError {
     /// `n` out of range.
     #[error("number of grasps {0}: expected 1 to 256")]
     BadCount(usize),
+    /// Refinement or validation failed at a stage (the object could not be prepared for the
+    /// synthesis energies or MuJoCo, or the hand could not be posed).
+    #[error("{stage}: {reason}")]
+    Check {
+        /// Which stage.
+        stage: &'static str,
+        /// Why.
+        reason: String,
+    },
 }
 
 /// Result alias.
@@ -118,6 +129,9 @@ pub struct ObjectInput {
     pub face_colours: Vec<[u8; 3]>,
     /// Points `N × [x y z r g b]`, metres / [0, 1].
     pub points: Vec<[f32; 6]>,
+    /// Part index per face into `part_names` (empty: no part labels, one part).
+    pub face_parts: Vec<u16>,
+    pub part_names: Vec<String>,
 }
 
 /// Checks every coordinate is finite; the error names the point.
@@ -163,6 +177,8 @@ impl ObjectInput {
         Ok(ObjectInput {
             id: id.into(),
             face_colours: asset.face_colours(),
+            part_names: asset.parts.iter().map(|p| p.name.clone()).collect(),
+            face_parts: asset.face_parts,
             mesh: asset.mesh,
             points,
         })
@@ -215,6 +231,8 @@ impl ObjectInput {
             face_colours: vec![[153, 153, 153]; mesh.faces.len()],
             mesh,
             points,
+            face_parts: Vec::new(),
+            part_names: Vec::new(),
         })
     }
 }

@@ -245,6 +245,8 @@ pub fn prepare_points(
         mesh,
         face_colours,
         points: model_points,
+        face_parts: Vec::new(),
+        part_names: Vec::new(),
     };
     let views = match views {
         Some(v) => decode_views(v, limits.view_size_px)?,

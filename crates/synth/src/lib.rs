@@ -15,6 +15,7 @@ pub mod energy;
 pub mod error;
 pub mod init;
 pub mod kinematics;
+pub mod manifest;
 pub mod merge;
 pub mod optimize;
 pub mod pipeline;

@@ -212,14 +212,68 @@ pub fn optimize_candidate<K: Kinematics>(
     index: usize,
 ) -> Result<Candidate, SynthError> {
     let mut rng = ChaCha8Rng::seed_from_u64(stream_seed);
-    let mut initial = sample_initial_action(&hand.geometry, hull, init, &mut rng);
+    let initial = sample_initial_action(&hand.geometry, hull, init, &mut rng);
+    descend(
+        hand,
+        object,
+        weights,
+        config,
+        initial,
+        &mut rng,
+        Some((hull, init)),
+        stream_seed,
+        index,
+    )
+}
+
+/// Refines a given grasp (a learned model's sample, a retrieved grasp) with the same
+/// annealed descent, from `initial` instead of a pose drawn on the hull; restarts are never
+/// taken (there is no hull to draw a fresh pose from, and a refinement must stay near its
+/// seed). `stream_seed` drives the Metropolis test and the contact draws.
+pub fn refine_action<K: Kinematics>(
+    hand: &SynthHand<K>,
+    object: &SynthObject<'_>,
+    weights: &EnergyWeights,
+    config: &OptimizerConfig,
+    initial: GraspAction,
+    stream_seed: u64,
+) -> Result<Candidate, SynthError> {
+    config.try_validate()?;
+    let mut rng = ChaCha8Rng::seed_from_u64(stream_seed);
+    descend(
+        hand,
+        object,
+        weights,
+        config,
+        initial,
+        &mut rng,
+        None,
+        stream_seed,
+        0,
+    )
+}
+
+/// The descent of one candidate from `initial`; `restart_from` is where a stuck candidate's
+/// fresh pose is drawn (None: no restart).
+#[allow(clippy::too_many_arguments)]
+fn descend<K: Kinematics>(
+    hand: &SynthHand<K>,
+    object: &SynthObject<'_>,
+    weights: &EnergyWeights,
+    config: &OptimizerConfig,
+    mut initial: GraspAction,
+    rng: &mut ChaCha8Rng,
+    restart_from: Option<(&Hull, &InitConfig)>,
+    stream_seed: u64,
+    index: usize,
+) -> Result<Candidate, SynthError> {
     let n_cand = hand.geometry.contact_candidates.len();
     let nearest = config.contact_mode == ContactMode::NearestPerFinger
         && !hand.geometry.fingertip_groups.is_empty();
     let mut contacts = if nearest {
         nearest_contacts(hand, object, &initial, 0.0)?
     } else {
-        draw_contacts(n_cand, config.num_contacts, &mut rng)
+        draw_contacts(n_cand, config.num_contacts, rng)
     };
     let target_at = |it: usize| {
         if (it as f64) < config.target_until_fraction * config.iterations as f64 {
@@ -238,16 +292,17 @@ pub fn optimize_candidate<K: Kinematics>(
     // Iteration at which the current schedule started (moves on a restart).
     let mut schedule_start = 0usize;
     for it in 0..config.iterations {
-        if restart_at > 0
+        if let Some((hull, init)) = restart_from
+            && restart_at > 0
             && it == restart_at
             && current.terms.force_closure > config.restart_above_force_closure
         {
-            initial = sample_initial_action(&hand.geometry, hull, init, &mut rng);
+            initial = sample_initial_action(&hand.geometry, hull, init, rng);
             action = initial;
             contacts = if nearest {
                 nearest_contacts(hand, object, &action, target_at(it))?
             } else {
-                draw_contacts(n_cand, config.num_contacts, &mut rng)
+                draw_contacts(n_cand, config.num_contacts, rng)
             };
             current = evaluate(hand, object, weights, &action, &contacts, target_at(it))?;
             mean_sq = [0.0; ACTION_DIM];
@@ -373,6 +428,7 @@ mod tests {
                 surface: solid,
                 surface_points: PointGrid::new(pts, 0.01),
                 bounds: None,
+                task_points: Vec::new(),
             },
             hull,
         )

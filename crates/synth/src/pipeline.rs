@@ -302,6 +302,7 @@ impl PreparedObject {
             surface,
             surface_points: self.surface_points.clone(),
             bounds: Some(self.solid.aabb()),
+            task_points: Vec::new(),
         }
     }
 }
@@ -684,7 +685,7 @@ pub fn synthesize_object<K: Kinematics>(
     while records.len() < per_object && candidates < max_candidates {
         let count = config.batch_size.max(1).min(max_candidates - candidates);
         let t = Instant::now();
-        let mut batch: Vec<Candidate> = optimize_batch(
+        let batch: Vec<Candidate> = optimize_batch(
             hand,
             &synth_object,
             &object.hull,
@@ -697,105 +698,19 @@ pub fn synthesize_object<K: Kinematics>(
         )?;
         stages.optimize += t.elapsed().as_secs_f64();
         candidates += count;
-        let t = Instant::now();
-        use rayon::prelude::*;
-        if config.post.snap_to_surface {
-            // The filters, records and simulation see the snapped grasp and its energies.
-            batch
-                .par_iter_mut()
-                .try_for_each(|c| -> Result<(), SynthError> {
-                    let snapped = snap_contacts_to_surface(
-                        hand,
-                        &object.solid,
-                        &c.action,
-                        &c.contacts,
-                        &config.post,
-                    )?;
-                    c.terms = crate::energy::evaluate(
-                        hand,
-                        &synth_object,
-                        &config.weights,
-                        &snapped,
-                        &c.contacts,
-                        0.0,
-                    )?
-                    .terms;
-                    c.action = snapped;
-                    Ok(())
-                })?;
-        }
-        let f = &config.filters;
-        for c in &batch {
-            failures.force_closure += (c.terms.force_closure > f.max_force_closure) as usize;
-            failures.distance += (c.terms.distance_m > f.max_distance_m) as usize;
-        }
-        let energetic: Vec<&Candidate> = batch
-            .iter()
-            .filter(|c| {
-                c.terms.force_closure <= f.max_force_closure
-                    && c.terms.distance_m <= f.max_distance_m
-            })
-            .collect();
-        passed_energy += energetic.len();
-        let posts: Vec<Result<_, SynthError>> = energetic
-            .par_iter()
-            .map(|c| {
-                let (depth, contacts) = grasp_contacts(hand, object, &c.action, &config.post)?;
-                let (pre, squeeze) = pregrasp_and_squeeze_at_contacts(
-                    hand,
-                    object,
-                    &c.action,
-                    &c.contacts,
-                    &config.post,
-                )?;
-                Ok((*c, depth, contacts, pre, squeeze))
-            })
-            .collect();
-        let mut shallow = Vec::new();
-        for p in posts {
-            let p = p?;
-            if p.1 <= f.max_penetration_depth_m {
-                shallow.push(p);
-            } else {
-                failures.depth += 1;
-            }
-        }
-        passed_depth += shallow.len();
-        stages.postprocess += t.elapsed().as_secs_f64();
-        let t = Instant::now();
-        let parsed: Vec<ParsedGrasp> = shallow
-            .iter()
-            .map(|p| ParsedGrasp {
-                grasp: p.0.action,
-                pregrasp: Some(p.3),
-                squeeze: Some(p.4),
-            })
-            .collect();
-        let sims = simulate_staged(&object.simulator, &parsed, config);
-        stages.simulate += t.elapsed().as_secs_f64();
-        for ((c, depth, contacts, pre, squeeze), sim) in shallow.into_iter().zip(sims) {
-            failures.sim_error += sim.error.is_some() as usize;
-            failures.paper += !sim.paper_success() as usize;
-            failures.six_direction_tested += sim.six_dir.is_some() as usize;
-            failures.six_direction += (sim.six_dir.is_some() && !sim.six_dir_success()) as usize;
-            failures.six_direction_initial_penetration +=
-                sim.six_dir
-                    .as_ref()
-                    .is_some_and(|s| s.rejected_for_penetration) as usize;
-            failures.paper_only += (sim.paper_success() && !sim.six_dir_success()) as usize;
-            let ok = (!f.require_paper_success || sim.paper_success())
-                && (!f.require_six_direction_success || sim.six_dir_success())
-                && sim.error.is_none();
-            if !ok {
+        let checked = check_candidates(hand, object, &synth_object, config, batch, &mut stages)?;
+        for c in checked {
+            failures.count(&c, &config.filters);
+            passed_energy += c.passed_energy() as usize;
+            passed_depth += c.passed_depth() as usize;
+            if c.verdict != Verdict::Kept {
                 continue;
             }
             passed_sim += 1;
             if records.len() >= per_object {
                 continue;
             }
-            records.push(grasp_record(
-                object, seed, c, depth, &contacts, &pre, &squeeze, &sim,
-            ));
+            records.extend(c.record(object, seed));
         }
     }
     let kept = records.len();
@@ -836,6 +751,214 @@ pub fn synthesize_object<K: Kinematics>(
         failures,
     };
     Ok((records, summary, stages))
+}
+
+/// What the checks decided about one candidate, at the first check it failed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Verdict {
+    /// Passed every filter the configuration requires.
+    Kept,
+    /// E_fc or E_dis over its threshold (the energies are in the candidate's terms).
+    Energy,
+    /// Hand points deeper in the object than `max_penetration_depth_m`.
+    TooDeep,
+    /// Simulated and failed a required protocol (the object dropped or moved too far).
+    Dropped,
+    /// The simulator reported an error.
+    SimError,
+}
+
+impl Verdict {
+    /// A short word for messages and counts.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Verdict::Kept => "kept",
+            Verdict::Energy => "energy",
+            Verdict::TooDeep => "penetration",
+            Verdict::Dropped => "dropped",
+            Verdict::SimError => "sim-error",
+        }
+    }
+}
+
+/// A candidate after [`check_candidates`]: the (snapped) grasp with its energies, and what each
+/// check it reached found.
+#[derive(Clone, Debug)]
+pub struct CheckedCandidate {
+    pub candidate: Candidate,
+    pub verdict: Verdict,
+    /// Penetration depth of the hand surface points, metres (None: stopped at the energies).
+    pub depth_m: Option<f64>,
+    /// Contact summary (link, part, share), as in the shard.
+    pub contacts: Vec<(String, String, f64)>,
+    pub pregrasp: Option<GraspAction>,
+    pub squeeze: Option<GraspAction>,
+    /// Both protocols' results (None: not simulated).
+    pub sim: Option<GraspEvaluation>,
+}
+
+impl CheckedCandidate {
+    /// Whether it passed the energy thresholds.
+    pub fn passed_energy(&self) -> bool {
+        self.verdict != Verdict::Energy
+    }
+
+    /// Whether it passed the depth filter too (and was simulated).
+    pub fn passed_depth(&self) -> bool {
+        self.sim.is_some()
+    }
+
+    /// Its shard record, once it was simulated (None before).
+    pub fn record(&self, object: &PreparedObject, seed: u64) -> Option<GraspRecord> {
+        let sim = self.sim.as_ref()?;
+        Some(grasp_record(
+            object,
+            seed,
+            &self.candidate,
+            self.depth_m?,
+            &self.contacts,
+            self.pregrasp.as_ref()?,
+            self.squeeze.as_ref()?,
+            sim,
+        ))
+    }
+}
+
+impl FailureCounts {
+    /// Counts one checked candidate's failures (an energy failure counts under each term over
+    /// its threshold).
+    pub fn count(&mut self, c: &CheckedCandidate, filters: &FilterConfig) {
+        let t = &c.candidate.terms;
+        self.force_closure += (t.force_closure > filters.max_force_closure) as usize;
+        self.distance += (t.distance_m > filters.max_distance_m) as usize;
+        self.depth += (c.verdict == Verdict::TooDeep) as usize;
+        if let Some(sim) = &c.sim {
+            self.sim_error += sim.error.is_some() as usize;
+            self.paper += !sim.paper_success() as usize;
+            self.six_direction_tested += sim.six_dir.is_some() as usize;
+            self.six_direction += (sim.six_dir.is_some() && !sim.six_dir_success()) as usize;
+            self.six_direction_initial_penetration +=
+                sim.six_dir
+                    .as_ref()
+                    .is_some_and(|s| s.rejected_for_penetration) as usize;
+            self.paper_only += (sim.paper_success() && !sim.six_dir_success()) as usize;
+        }
+    }
+}
+
+/// Runs optimised candidates through every check of the synthesis, in order: the snap onto
+/// the surface (`post.snap_to_surface`) and energies at the snapped grasp, the energy
+/// thresholds, depth, pregrasp and squeeze, then both MuJoCo protocols (staged as
+/// `sim_early_exit` says). The result is in the input's order. Synthesis keeps the `Kept`
+/// ones; inference (`odg-infer`'s validation) uses the same path on refined samples.
+pub fn check_candidates<K: Kinematics>(
+    hand: &SynthHand<K>,
+    object: &PreparedObject,
+    synth_object: &SynthObject<'_>,
+    config: &SynthConfig,
+    mut batch: Vec<Candidate>,
+    stages: &mut StageSeconds,
+) -> Result<Vec<CheckedCandidate>, SynthError> {
+    use rayon::prelude::*;
+    let t = Instant::now();
+    if config.post.snap_to_surface {
+        // The filters, records and simulation see the snapped grasp and its energies.
+        batch
+            .par_iter_mut()
+            .try_for_each(|c| -> Result<(), SynthError> {
+                let snapped = snap_contacts_to_surface(
+                    hand,
+                    &object.solid,
+                    &c.action,
+                    &c.contacts,
+                    &config.post,
+                )?;
+                c.terms = crate::energy::evaluate(
+                    hand,
+                    synth_object,
+                    &config.weights,
+                    &snapped,
+                    &c.contacts,
+                    0.0,
+                )?
+                .terms;
+                c.action = snapped;
+                Ok(())
+            })?;
+    }
+    let f = &config.filters;
+    let mut checked: Vec<CheckedCandidate> = batch
+        .into_iter()
+        .map(|candidate| {
+            let energetic = candidate.terms.force_closure <= f.max_force_closure
+                && candidate.terms.distance_m <= f.max_distance_m;
+            CheckedCandidate {
+                candidate,
+                verdict: if energetic {
+                    Verdict::Kept
+                } else {
+                    Verdict::Energy
+                },
+                depth_m: None,
+                contacts: Vec::new(),
+                pregrasp: None,
+                squeeze: None,
+                sim: None,
+            }
+        })
+        .collect();
+    checked
+        .par_iter_mut()
+        .filter(|c| c.verdict == Verdict::Kept)
+        .try_for_each(|c| -> Result<(), SynthError> {
+            let (depth, contacts) =
+                grasp_contacts(hand, object, &c.candidate.action, &config.post)?;
+            let (pre, squeeze) = pregrasp_and_squeeze_at_contacts(
+                hand,
+                object,
+                &c.candidate.action,
+                &c.candidate.contacts,
+                &config.post,
+            )?;
+            c.depth_m = Some(depth);
+            c.contacts = contacts;
+            c.pregrasp = Some(pre);
+            c.squeeze = Some(squeeze);
+            if !(depth <= f.max_penetration_depth_m) {
+                c.verdict = Verdict::TooDeep;
+            }
+            Ok(())
+        })?;
+    stages.postprocess += t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let to_simulate: Vec<usize> = (0..checked.len())
+        .filter(|&i| checked[i].verdict == Verdict::Kept)
+        .collect();
+    let parsed: Vec<ParsedGrasp> = to_simulate
+        .iter()
+        .map(|&i| ParsedGrasp {
+            grasp: checked[i].candidate.action,
+            pregrasp: checked[i].pregrasp,
+            squeeze: checked[i].squeeze,
+        })
+        .collect();
+    let sims = simulate_staged(&object.simulator, &parsed, config);
+    stages.simulate += t.elapsed().as_secs_f64();
+    for (i, sim) in to_simulate.into_iter().zip(sims) {
+        let c = &mut checked[i];
+        let ok = (!f.require_paper_success || sim.paper_success())
+            && (!f.require_six_direction_success || sim.six_dir_success());
+        c.verdict = if sim.error.is_some() {
+            Verdict::SimError
+        } else if ok {
+            Verdict::Kept
+        } else {
+            Verdict::Dropped
+        };
+        c.sim = Some(sim);
+    }
+    Ok(checked)
 }
 
 /// The shard record of a kept candidate: its grasp, pregrasp and squeeze, energies, depth,

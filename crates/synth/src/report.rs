@@ -133,6 +133,8 @@ pub fn try_report(dir: &Path) -> Result<FolderReport, SynthError> {
         path: dir.display().to_string(),
         reason: e.to_string(),
     };
+    // A sealed folder (kept in the repository) must match its manifest before it is read.
+    crate::manifest::verify(dir)?;
     let mut by_category: BTreeMap<String, Vec<(ObjectSummary, Vec<GraspRecord>)>> = BTreeMap::new();
     let mut without_grasp = Vec::new();
     let mut failures = shard::FailureCounts::default();

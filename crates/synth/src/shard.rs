@@ -7,7 +7,7 @@
 
 use crate::error::SynthError;
 use odg_core::ACTION_DIM;
-use parquet::basic::Compression;
+use parquet::basic::{Compression, ZstdLevel};
 use parquet::data_type::{BoolType, ByteArray, ByteArrayType, DoubleType, Int32Type, Int64Type};
 use parquet::file::properties::WriterProperties;
 use parquet::file::reader::{FileReader, SerializedFileReader};
@@ -289,7 +289,7 @@ fn list_levels(lengths: impl Iterator<Item = usize>) -> (Vec<i16>, Vec<i16>) {
     (def, rep)
 }
 
-/// Writes `records` to a Parquet file at `path` (uncompressed; any Parquet reader opens it).
+/// Writes `records` to a Parquet file at `path` (zstd-compressed columns).
 pub fn write_parquet(path: &Path, records: &[GraspRecord]) -> Result<(), SynthError> {
     write_rows(path, records, SHARD_SCHEMA)
 }
@@ -306,9 +306,14 @@ fn write_rows(path: &Path, records: &[GraspRecord], schema: &str) -> Result<(), 
             .map_err(|e| err(format!("schema: {e}")))?,
     );
     let with_source = schema.get_fields().iter().any(|f| f.name() == "source");
+    // Zstandard: the shards are kept in the repository (`data/`), where size counts; any
+    // Parquet reader with zstd support opens them, and shards written uncompressed before
+    // (2026-12-18) read as before.
     let props = Arc::new(
         WriterProperties::builder()
-            .set_compression(Compression::UNCOMPRESSED)
+            .set_compression(Compression::ZSTD(
+                ZstdLevel::try_new(9).map_err(|e| err(e.to_string()))?,
+            ))
             .build(),
     );
     let file = std::fs::File::create(path).map_err(|e| err(e.to_string()))?;
@@ -425,6 +430,23 @@ fn write_rows(path: &Path, records: &[GraspRecord], schema: &str) -> Result<(), 
     rg.close().map_err(|e| err(e.to_string()))?;
     let file = writer.into_inner().map_err(|e| err(e.to_string()))?;
     file.sync_all().map_err(|e| err(e.to_string()))
+}
+
+/// Whether a shard's columns are compressed (shards before 2026-12-18 were written without).
+pub fn is_compressed(path: &Path) -> Result<bool, SynthError> {
+    let err = |reason: String| SynthError::Shard {
+        path: path.display().to_string(),
+        reason,
+    };
+    let file = std::fs::File::open(path).map_err(|e| err(e.to_string()))?;
+    let reader =
+        SerializedFileReader::new(file).map_err(|e| err(format!("not a Parquet file: {e}")))?;
+    let meta = reader.metadata();
+    Ok(meta.row_groups().iter().any(|rg| {
+        rg.columns()
+            .iter()
+            .any(|c| c.compression() != Compression::UNCOMPRESSED)
+    }))
 }
 
 /// Reads a shard back (every column; errors name the file and the field).

@@ -46,7 +46,9 @@ enum EvalCommand {
 struct RunArgs {
     /// Which method makes the grasps: ours (the OpenDexGrasp checkpoint), affopt (Affordance +
     /// Optimization: Adam on the 28-D hand configuration against the checkpoint's predicted
-    /// affordance) or dgn2 (DexGraspNet 2.0*, a checkpoint of `opendexgrasp baseline train`).
+    /// affordance), dgn2 (DexGraspNet 2.0*, a checkpoint of `opendexgrasp baseline train`),
+    /// retrieval (the synthesised grasps of the 5 nearest training objects by Chamfer distance,
+    /// unchanged; --data) or retrieval-scaled (the same, translations scaled by the size ratio).
     #[arg(long, default_value = "ours")]
     method: String,
     /// Checkpoint folder: for ours and affopt an OpenDexGrasp checkpoint (model.json +
@@ -54,6 +56,10 @@ struct RunArgs {
     /// (default models/dgn2).
     #[arg(long)]
     model: Option<PathBuf>,
+    /// retrieval only: the synthesis folder whose training objects' grasps are retrieved
+    /// (default data/opendex-scale).
+    #[arg(long)]
+    data: Option<PathBuf>,
     /// affopt only: Adam steps per grasp at most (default 300, the paper's).
     #[arg(long)]
     affopt_steps: Option<usize>,
@@ -83,6 +89,15 @@ struct RunArgs {
     /// Do not give the grasps the paper's squeezing refinement in simulation.
     #[arg(long)]
     no_squeeze: bool,
+    /// ours only: refine each sample with the synthesis energies and the affordance term, as
+    /// `grasp --refine` does (the row's source name says `+refine`).
+    #[arg(long)]
+    refine: bool,
+    /// ours only: draw this many candidates per sample, check them as `grasp --validate` does
+    /// and keep the --trials best; where fewer pass, the best of the failures fill the
+    /// remaining trials (so the row's success counts them), never more passes than were found.
+    #[arg(long, value_name = "N")]
+    validate: Option<usize>,
     /// Simulation settings as JSON (`SimConfig`, unknown keys rejected; docs/SIM.md), recorded
     /// in run.json. Default: the documented defaults.
     #[arg(long, value_name = "FILE")]
@@ -139,12 +154,30 @@ struct InferSource {
     generator: odg_infer::Generator,
     limits_rad: Vec<(f64, f64)>,
     squeeze: bool,
-    cached: Option<(String, odg_infer::ObjectInput, Vec<f32>)>,
+    /// `--refine`, and `--validate N`'s candidates per sample.
+    refine: bool,
+    validate: Option<usize>,
+    cached: Option<CachedObject>,
+}
+
+/// The current object's model input, views, and (for --refine / --validate) its checker.
+struct CachedObject {
+    id: String,
+    input: odg_infer::ObjectInput,
+    views: Vec<f32>,
+    checker: Option<odg_infer::refine::GraspChecker>,
 }
 
 impl GraspSource for InferSource {
     fn name(&self) -> String {
-        self.generator.dir.display().to_string()
+        let mut name = self.generator.dir.display().to_string();
+        if self.refine {
+            name.push_str(" +refine");
+        }
+        if let Some(n) = self.validate {
+            name.push_str(&format!(" +validate({n})"));
+        }
+        name
     }
     fn generate(
         &mut self,
@@ -155,29 +188,90 @@ impl GraspSource for InferSource {
         if self
             .cached
             .as_ref()
-            .is_none_or(|(id, _, _)| id != &sample.object_id)
+            .is_none_or(|c| c.id != sample.object_id)
         {
-            let obj =
+            let input =
                 odg_infer::ObjectInput::from_pool(&sample.object_id, self.generator.num_points())
                     .map_err(|e| e.to_string())?;
-            let views = odg_infer::render_views(&obj, self.generator.view_size_px())
+            let views = odg_infer::render_views(&input, self.generator.view_size_px())
                 .map_err(|e| e.to_string())?;
-            self.cached = Some((sample.object_id.clone(), obj, views));
+            let checker = if self.refine || self.validate.is_some() {
+                Some(
+                    odg_infer::refine::GraspChecker::new(
+                        &input,
+                        &input.face_parts,
+                        &input.part_names,
+                        odg_synth::pipeline::SynthConfig::default(),
+                    )
+                    .map_err(|e| e.to_string())?,
+                )
+            } else {
+                None
+            };
+            self.cached = Some(CachedObject {
+                id: sample.object_id.clone(),
+                input,
+                views,
+                checker,
+            });
         }
-        let (_, obj, views) = self.cached.as_ref().expect("filled above");
+        let c = self.cached.as_ref().expect("filled above");
+        let drawn = self.validate.unwrap_or(n).max(n);
         let generated = self
             .generator
-            .generate(obj, views, &sample.instruction, n, seed)
+            .generate(&c.input, &c.views, &sample.instruction, drawn, seed)
             .map_err(|e| e.to_string())?;
-        Ok(generated
-            .actions
+        let mut actions = generated.actions;
+        if let (true, Some(checker)) = (self.refine, c.checker.as_ref()) {
+            let config = odg_infer::refine::RefineConfig::default();
+            let task =
+                odg_infer::refine::task_region(&c.input.points, &generated.affordance, &config);
+            actions = checker
+                .refine(&actions, &task, &config, seed)
+                .map_err(|e| e.to_string())?;
+        }
+        let paper_squeeze = |a: &odg_core::GraspAction| {
+            self.squeeze
+                .then(|| odg_infer::squeeze(a, &self.limits_rad))
+        };
+        let Some(checker) = c.checker.as_ref().filter(|_| self.validate.is_some()) else {
+            return Ok(actions
+                .into_iter()
+                .take(n)
+                .map(|a| ParsedGrasp {
+                    squeeze: paper_squeeze(&a),
+                    grasp: a,
+                    pregrasp: None,
+                })
+                .collect());
+        };
+        let mut checked = checker.validate(&actions).map_err(|e| e.to_string())?;
+        // Passes first (smallest displacement first), then failures by how far they got.
+        let stage = |v: odg_synth::pipeline::Verdict| {
+            use odg_synth::pipeline::Verdict::*;
+            match v {
+                Kept => 0,
+                Dropped => 1,
+                SimError => 2,
+                TooDeep => 3,
+                Energy => 4,
+            }
+        };
+        checked.sort_by(|x, y| {
+            stage(x.verdict).cmp(&stage(y.verdict)).then(
+                x.paper_displacement_m
+                    .unwrap_or(f64::INFINITY)
+                    .total_cmp(&y.paper_displacement_m.unwrap_or(f64::INFINITY)),
+            )
+        });
+        Ok(checked
             .into_iter()
-            .map(|a| ParsedGrasp {
-                squeeze: self
-                    .squeeze
-                    .then(|| odg_infer::squeeze(&a, &self.limits_rad)),
-                grasp: a,
-                pregrasp: None,
+            .take(n)
+            .map(|k| ParsedGrasp {
+                // A checked grasp keeps the pregrasp and squeeze its checks simulated.
+                squeeze: k.squeeze.or_else(|| paper_squeeze(&k.action)),
+                pregrasp: k.pregrasp,
+                grasp: k.action,
             })
             .collect())
     }
@@ -338,6 +432,18 @@ fn checkpoint_ablation(a: &RunArgs) -> Result<Option<String>> {
 /// The grasp source of `--method`, loaded from `--model` (or the method's default folder).
 fn make_source(a: &RunArgs, squeeze: bool) -> Result<Box<dyn GraspSource>> {
     let root = odg_core::paths::repo_root();
+    if (a.refine || a.validate.is_some()) && a.method != "ours" {
+        bail!(
+            "--refine and --validate apply to --method ours only (this is --method {})",
+            a.method
+        );
+    }
+    if a.data.is_some() && !a.method.starts_with("retrieval") {
+        bail!(
+            "--data applies to --method retrieval / retrieval-scaled only (this is --method {})",
+            a.method
+        );
+    }
     if a.affopt_steps.is_some() && a.method != "affopt" {
         bail!(
             "--affopt-steps applies to --method affopt only (this is --method {})",
@@ -361,10 +467,19 @@ fn make_source(a: &RunArgs, squeeze: bool) -> Result<Box<dyn GraspSource>> {
             if a.method == "ours" {
                 let hand = odg_hand::HandModel::try_shadow_default()
                     .context("loading the Shadow Hand (run bash scripts/setup)")?;
+                if a.validate.is_some_and(|v| v < a.trials) {
+                    bail!(
+                        "--validate {} draws fewer candidates than --trials {}",
+                        a.validate.unwrap_or(0),
+                        a.trials
+                    );
+                }
                 return Ok(Box::new(InferSource {
                     generator,
                     limits_rad: hand.joint_limits_rad().to_vec(),
                     squeeze,
+                    refine: a.refine,
+                    validate: a.validate,
                     cached: None,
                 }));
             }
@@ -392,7 +507,31 @@ fn make_source(a: &RunArgs, squeeze: bool) -> Result<Box<dyn GraspSource>> {
                 })?;
             Ok(Box::new(source))
         }
-        other => bail!("--method {other:?}: expected ours, affopt or dgn2"),
+        "retrieval" | "retrieval-scaled" => {
+            let dir = a
+                .data
+                .clone()
+                .unwrap_or_else(|| root.join("data/opendex-scale"));
+            let source = odg_baselines::retrieval::RetrievalSource::try_new(
+                &dir,
+                a.method == "retrieval-scaled",
+            )
+            .with_context(|| {
+                format!(
+                    "loading the retrieval baseline's grasps from {}",
+                    dir.display()
+                )
+            })?;
+            eprintln!(
+                "retrieval: {} training objects with grasps in {}",
+                source.num_training_objects(),
+                dir.display()
+            );
+            Ok(Box::new(source))
+        }
+        other => {
+            bail!("--method {other:?}: expected ours, affopt, dgn2, retrieval or retrieval-scaled")
+        }
     }
 }
 

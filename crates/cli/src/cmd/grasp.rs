@@ -42,6 +42,20 @@ pub struct Args {
     /// Side of each grasp PNG in pixels (0: no PNGs).
     #[arg(long, default_value_t = 256)]
     png_px: u32,
+    /// Refine each sample with a short run of the synthesis energies (force closure, contact
+    /// distance, penetration, self-penetration, joint limits) plus a pull of the contacts onto
+    /// the predicted affordance region (docs/MODEL.md, Refinement).
+    #[arg(long)]
+    refine: bool,
+    /// Check each grasp as synthesis checks its own (energies, penetration depth, the paper's
+    /// and the six-direction MuJoCo protocols) and return only those that pass, best first,
+    /// each with its verdicts.
+    #[arg(long)]
+    validate: bool,
+    /// With --validate: draw this many candidates and return the best `-n` that pass
+    /// (default: `-n`). Fewer may pass: those are returned, and the output says so.
+    #[arg(long)]
+    candidates: Option<usize>,
 }
 
 /// Runs `grasp`.
@@ -77,21 +91,108 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         .as_ref()
         .map(|p| odg_infer::read_frame(p))
         .transpose()?;
+    let drawn = match a.candidates {
+        Some(c) if !a.validate => {
+            bail!("--candidates {c} needs --validate: candidates are ranked by the checks")
+        }
+        Some(c) if c < a.num => bail!("--candidates {c} is fewer than -n {}", a.num),
+        Some(c) => c,
+        None => a.num,
+    };
     let started = Instant::now();
     let generated = generator
-        .generate(&object, &views, &a.instruction, a.num, a.seed)
+        .generate(&object, &views, &a.instruction, drawn, a.seed)
         .context("generating grasps")?;
     let model_seconds = started.elapsed().as_secs_f64();
     let hand = odg_hand::HandModel::try_shadow_default()
         .context("loading the Shadow Hand (run bash scripts/setup)")?;
+    let mut samples: Vec<odg_core::GraspAction> = generated
+        .actions
+        .iter()
+        .map(|g| {
+            if a.squeeze {
+                odg_infer::squeeze(g, hand.joint_limits_rad())
+            } else {
+                *g
+            }
+        })
+        .collect();
+    let checker = if a.refine || a.validate {
+        Some(
+            odg_infer::refine::GraspChecker::new(
+                &object,
+                &object.face_parts,
+                &object.part_names,
+                odg_synth::pipeline::SynthConfig::default(),
+            )
+            .context("preparing the object for refinement and validation")?,
+        )
+    } else {
+        None
+    };
+    let mut refine_seconds = None;
+    if let Some(checker) = checker.as_ref().filter(|_| a.refine) {
+        let t = Instant::now();
+        let config = odg_infer::refine::RefineConfig::default();
+        let task = odg_infer::refine::task_region(&object.points, &generated.affordance, &config);
+        samples = checker
+            .refine(&samples, &task, &config, a.seed)
+            .context("refining the samples")?;
+        refine_seconds = Some(t.elapsed().as_secs_f64());
+    }
+    let source = if a.refine { "model+refine" } else { "model" };
+    let mut validation = None;
+    // (grasp, pregrasp, squeeze, check) in the order they are written.
+    let mut chosen: Vec<Chosen> = samples
+        .iter()
+        .take(a.num)
+        .map(|g| Chosen {
+            action: *g,
+            pregrasp: None,
+            squeeze: None,
+            check: None,
+        })
+        .collect();
+    if let Some(checker) = checker.as_ref().filter(|_| a.validate) {
+        let t = Instant::now();
+        let checked = checker
+            .validate(&samples)
+            .context("validating the grasps")?;
+        let seconds = t.elapsed().as_secs_f64();
+        let mut failed = std::collections::BTreeMap::new();
+        for c in &checked {
+            if c.verdict != odg_synth::pipeline::Verdict::Kept {
+                *failed.entry(c.verdict.as_str().to_string()).or_insert(0) += 1;
+            }
+        }
+        let mut passed: Vec<&odg_infer::refine::Checked> = checked
+            .iter()
+            .filter(|c| c.verdict == odg_synth::pipeline::Verdict::Kept)
+            .collect();
+        // Best first: the smallest displacement under gravity, then the shallowest.
+        passed.sort_by(|x, y| {
+            let key = |c: &odg_infer::refine::Checked| {
+                (
+                    c.paper_displacement_m.unwrap_or(f64::INFINITY),
+                    c.penetration_depth_m.unwrap_or(f64::INFINITY),
+                )
+            };
+            key(x)
+                .partial_cmp(&key(y))
+                .unwrap_or(std::cmp::Ordering::Equal)
+        });
+        let num_passed = passed.len();
+        chosen = passed
+            .into_iter()
+            .take(a.num)
+            .map(Chosen::from_checked)
+            .collect();
+        validation = Some((checked.len(), num_passed, seconds, failed));
+    }
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let mut grasps = Vec::new();
-    for (i, g) in generated.actions.iter().enumerate() {
-        let g = if a.squeeze {
-            odg_infer::squeeze(g, hand.joint_limits_rad())
-        } else {
-            g.clone()
-        };
+    for (i, c) in chosen.iter().enumerate() {
+        let g = c.action;
         let png = if a.png_px > 0 {
             let name = format!("grasp_{i:02}.png");
             let img = odg_infer::grasp_picture(&hand, &object, &g, a.png_px)?;
@@ -103,15 +204,21 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             None
         };
         let qpos = hand.qpos_from_joints(&g.joints_rad)?;
-        let g = match &base_from_object {
-            Some(t) => odg_infer::to_frame(&g, t)?,
-            None => g,
+        let in_frame = |g: &odg_core::GraspAction| -> anyhow::Result<Vec<f64>> {
+            Ok(match &base_from_object {
+                Some(t) => odg_infer::to_frame(g, t)?,
+                None => *g,
+            }
+            .to_vec())
         };
         grasps.push(GraspEntry {
-            action: g.to_vec(),
+            action: in_frame(&g)?,
+            pregrasp: c.pregrasp.as_ref().map(in_frame).transpose()?,
+            squeeze: c.squeeze.as_ref().map(in_frame).transpose()?,
             qpos: Some(qpos),
             png,
-            ..Default::default()
+            source: Some(source.into()),
+            check: c.check.clone(),
         });
     }
     // The one grasp file every command reads (`sim eval`, `metrics`, `peer export`, the
@@ -140,6 +247,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             model_seconds,
             points: object.points.iter().map(|p| [p[0], p[1], p[2]]).collect(),
             affordance: generated.affordance,
+            refined: a.refine,
+            refine_seconds,
+            candidates_tried: validation.as_ref().map(|v| v.0),
+            candidates_passed: validation.as_ref().map(|v| v.1),
+            validate_seconds: validation.as_ref().map(|v| v.2),
+            failed_checks: validation.as_ref().map(|v| v.3.clone()).unwrap_or_default(),
         }),
         grasps,
         ..Default::default()
@@ -155,5 +268,61 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         model_seconds,
         path.display()
     );
+    if let Some(s) = refine_seconds {
+        println!("refined {} samples in {s:.2} s", samples.len());
+    }
+    if let Some((tried, passed, seconds, failed)) = &validation {
+        let reasons: Vec<String> = failed.iter().map(|(k, v)| format!("{k} {v}")).collect();
+        println!(
+            "validated {tried} candidates in {seconds:.2} s: {passed} passed both MuJoCo protocols{}",
+            if reasons.is_empty() {
+                String::new()
+            } else {
+                format!("; failed: {}", reasons.join(", "))
+            }
+        );
+        if *passed < a.num {
+            println!(
+                "only {passed} of the {} grasps asked for passed; the file holds those {passed} (no failed grasp is returned). More candidates (--candidates) or --refine may find more.",
+                a.num
+            );
+        }
+    }
     Ok(())
+}
+
+/// A grasp to write, with what validation found (None without --validate).
+struct Chosen {
+    action: odg_core::GraspAction,
+    pregrasp: Option<odg_core::GraspAction>,
+    squeeze: Option<odg_core::GraspAction>,
+    check: Option<odg_core::grasp_file::GraspCheck>,
+}
+
+impl Chosen {
+    fn from_checked(c: &odg_infer::refine::Checked) -> Chosen {
+        let mut parts: Vec<String> = Vec::new();
+        let mut by_share: Vec<&(String, String, f64)> = c.contacts.iter().collect();
+        by_share.sort_by(|x, y| y.2.total_cmp(&x.2));
+        for (_, part, _) in by_share {
+            if !parts.contains(part) {
+                parts.push(part.clone());
+            }
+        }
+        Chosen {
+            action: c.action,
+            pregrasp: c.pregrasp,
+            squeeze: c.squeeze,
+            check: Some(odg_core::grasp_file::GraspCheck {
+                verdict: c.verdict.as_str().into(),
+                paper_success: c.paper_success,
+                paper_displacement_m: c.paper_displacement_m,
+                six_direction_success: c.six_direction_success,
+                penetration_depth_m: c.penetration_depth_m,
+                force_closure: c.force_closure,
+                contact_distance_m: c.contact_distance_m,
+                contact_parts: parts,
+            }),
+        }
+    }
 }

@@ -65,6 +65,17 @@ enum SynthCommand {
         long_about = "Copy objects from another synthesis run into this run's folder.\n\n        A run folder holds one run's settings and refuses a rerun with others; some objects only         yield grasps under other settings (large balls and tissue boxes need the friction-cone         E_fc). This copies, per object, the shard and summary of FROM into INTO where INTO's         object kept no grasp (or is absent), and records each in INTO/merged.json with FROM's         run settings and the summary it replaced. Objects with grasps of INTO's own run are never         replaced (listing one is an error). Resumable: a rerun finishes an interrupted merge and         leaves finished ones alone. Annotate INTO afterwards (`annotate` skips what it has)."
     )]
     Merge(MergeArgs),
+    /// Compress a run folder's shards (rows unchanged) and write DIR/manifest.json with every
+    /// file's size and digest, so a clone can check the folder is whole (`synth report` and
+    /// `dataset build` verify a sealed folder before reading it).
+    Seal(SealArgs),
+}
+
+#[derive(clap::Args, Debug)]
+struct SealArgs {
+    /// The run folder (stop the run first: a folder with .part files is refused).
+    #[arg(long)]
+    out: PathBuf,
 }
 
 #[derive(clap::Args, Debug)]
@@ -119,6 +130,20 @@ pub fn run(args: Args) -> Result<()> {
     match &args.command {
         Some(SynthCommand::Report(r)) => return report(r),
         Some(SynthCommand::Merge(m)) => return merge(m),
+        Some(SynthCommand::Seal(a)) => {
+            let r = odg_synth::manifest::seal(&a.out)
+                .with_context(|| format!("sealing {}", a.out.display()))?;
+            println!(
+                "sealed {}: {} files, {} objects, {} kept grasps, {:.1} MB ({} shards compressed now)",
+                a.out.display(),
+                r.files,
+                r.objects,
+                r.kept,
+                r.bytes as f64 / 1e6,
+                r.shards_compressed
+            );
+            return Ok(());
+        }
         None => {}
     }
     let out = args

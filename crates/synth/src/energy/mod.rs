@@ -10,6 +10,7 @@ pub(crate) mod force_closure;
 pub mod joint_limits;
 mod penetration;
 pub mod self_penetration;
+mod task;
 
 pub use force_closure::{force_closure_energy, friction_force_closure_energy};
 
@@ -46,6 +47,17 @@ pub struct EnergyWeights {
     /// files from before it read and compare unchanged.
     #[serde(skip_serializing_if = "is_zero")]
     pub force_closure_friction: f64,
+    /// Contacts outside the object's task region ([`SynthObject::task_points`]), per metre
+    /// beyond `task_radius_m` (default 0: off; synthesis has no task). Not written when 0.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub task_contact: f64,
+    /// How near a task point a contact counts as on the region, metres (default 0.01).
+    #[serde(skip_serializing_if = "is_default_task_radius")]
+    pub task_radius_m: f64,
+}
+
+fn is_default_task_radius(x: &f64) -> bool {
+    *x == 0.01
 }
 
 fn is_zero(x: &f64) -> bool {
@@ -63,6 +75,8 @@ impl Default for EnergyWeights {
             joint_limits: 1.0,
             force_floor: 0.2,
             force_closure_friction: 0.0,
+            task_contact: 0.0,
+            task_radius_m: 0.01,
         }
     }
 }
@@ -76,6 +90,9 @@ pub struct EnergyTerms {
     pub penetration_hand_m: f64,
     pub self_penetration_m: f64,
     pub joint_limits_rad: f64,
+    /// Contact distance beyond the task region, metres (0 without task points).
+    #[serde(default)]
+    pub task_contact_m: f64,
     /// The weighted sum.
     pub total: f64,
 }
@@ -90,6 +107,8 @@ pub struct SynthObject<'a> {
     pub surface_points: PointGrid,
     /// `surface.bounds()`, computed once (a mesh's bounds cost a pass over its vertices).
     pub bounds: Option<(Point3, Point3)>,
+    /// Where the task wants the contacts (object frame; empty: no task, E_task is 0).
+    pub task_points: Vec<Point3>,
 }
 
 impl<'a> SynthObject<'a> {
@@ -100,6 +119,7 @@ impl<'a> SynthObject<'a> {
             surface,
             bounds: surface.bounds(),
             surface_points: PointGrid::new(surface_points, 0.01),
+            task_points: Vec::new(),
         }
     }
 }
@@ -183,6 +203,18 @@ pub fn evaluate<K: Kinematics>(
         &mut lg,
     );
 
+    terms.task_contact_m = if weights.task_contact != 0.0 {
+        task::add(
+            &evaluated,
+            &object.task_points,
+            weights.task_radius_m,
+            weights.task_contact,
+            &mut lg,
+        )
+    } else {
+        0.0
+    };
+
     let sphere_centers: Vec<Point3> = geom
         .spheres
         .iter()
@@ -218,7 +250,8 @@ pub fn evaluate<K: Kinematics>(
         + weights.penetration_object * terms.penetration_object_m
         + weights.penetration_hand * terms.penetration_hand_m
         + weights.self_penetration * terms.self_penetration_m
-        + weights.joint_limits * terms.joint_limits_rad;
+        + weights.joint_limits * terms.joint_limits_rad
+        + weights.task_contact * terms.task_contact_m;
     Ok(Evaluation { terms, gradient })
 }
 

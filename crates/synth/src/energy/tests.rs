@@ -22,6 +22,7 @@ fn box_object(solid: &BoxSolid) -> SynthObject<'_> {
         surface: solid,
         surface_points: PointGrid::new(pts, 0.01),
         bounds: crate::surface::SurfaceQuery::bounds(solid),
+        task_points: Vec::new(),
     }
 }
 
@@ -72,6 +73,8 @@ fn only(term: &str) -> EnergyWeights {
         joint_limits: 0.0,
         force_floor: 0.2,
         force_closure_friction: 0.0,
+        task_contact: 0.0,
+        task_radius_m: 0.01,
     };
     match term {
         "fc" => w.force_closure = 1.0,
@@ -84,6 +87,7 @@ fn only(term: &str) -> EnergyWeights {
         "pen_hand" => w.penetration_hand = 1.0,
         "spen" => w.self_penetration = 1.0,
         "joints" => w.joint_limits = 1.0,
+        "task" => w.task_contact = 1.0,
         _ => unreachable!(),
     }
     w
@@ -99,7 +103,14 @@ fn check_term(term: &str, action: &GraspAction, contacts: &[usize], target: f64)
     let solid = BoxSolid {
         half_extents_m: Vec3::new(0.06, 0.05, 0.04),
     };
-    let object = box_object(&solid);
+    let mut object = box_object(&solid);
+    // The task region: a patch at one end of the box's top face.
+    object.task_points = (0..5)
+        .flat_map(|i| {
+            (0..5)
+                .map(move |j| Point3::new(0.04 + 0.004 * i as f64, -0.01 + 0.005 * j as f64, 0.04))
+        })
+        .collect();
     let w = only(term);
     let ev = evaluate(&hand, &object, &w, action, contacts, target).unwrap();
     let fd = finite_difference(
@@ -130,6 +141,31 @@ fn distance_gradient_matches_finite_differences() {
     assert!(e > 0.01, "E_dis = {e}");
     let e = check_term("dis", &action_over_box(0.05, 0.5), &[1, 4, 12], 0.01);
     assert!(e > 0.0, "E_dis = {e}");
+}
+
+#[test]
+fn task_contact_gradient_matches_finite_differences_and_is_zero_on_the_region() {
+    let e = check_term("task", &action_over_box(0.07, 0.3), &[0, 3, 9, 15], 0.0);
+    assert!(e > 0.01, "E_task = {e}");
+    // Without task points the term is 0 whatever the weight.
+    let hand = SynthHand {
+        kinematics: TestHand::new(),
+        geometry: TestHand::new().geometry(),
+    };
+    let solid = BoxSolid {
+        half_extents_m: Vec3::new(0.06, 0.05, 0.04),
+    };
+    let object = box_object(&solid);
+    let ev = evaluate(
+        &hand,
+        &object,
+        &only("task"),
+        &action_over_box(0.07, 0.3),
+        &[0, 3],
+        0.0,
+    )
+    .unwrap();
+    assert_eq!(ev.terms.task_contact_m, 0.0);
 }
 
 #[test]
