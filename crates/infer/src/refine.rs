@@ -82,6 +82,17 @@ pub fn task_region(points: &[[f32; 6]], affordance: &[f32], config: &RefineConfi
         .collect()
 }
 
+/// The synthesis settings refinement and validation use: OpenDex-Scale's
+/// (`configs/opendex-scale.json`: the friction-cone E_fc with μ = 1, the simulator's
+/// friction), so that a returned grasp passed what a synthesised training grasp passed. With
+/// the frictionless E_fc ≤ 1 of the synthesis defaults nearly every sample of the model failed
+/// the energy check before simulation (57–64 of 64 on a mug, a hammer and a bottle).
+pub fn validation_config() -> SynthConfig {
+    let mut config = SynthConfig::default();
+    config.weights.force_closure_friction = 1.0;
+    config
+}
+
 /// One grasp after validation: the grasp (snapped onto the surface as synthesis snaps), what
 /// each check found, and whether it passed.
 #[derive(Clone, Debug)]
@@ -146,8 +157,9 @@ fn stage(stage: &'static str, e: impl std::fmt::Display) -> InferError {
 }
 
 impl GraspChecker {
-    /// Prepares `object` with the synthesis's filters (`config`, default: the synthesis
-    /// defaults — E_fc ≤ 1, E_dis ≤ 25 mm, depth ≤ 2 mm, both protocols must hold).
+    /// Prepares `object` with the synthesis's filters (`config`; [`validation_config`] is
+    /// OpenDex-Scale's: friction-cone E_fc ≤ 1, E_dis ≤ 25 mm, depth ≤ 2 mm, both protocols must
+    /// hold).
     /// `face_parts` / `part_names` label the mesh's faces (empty: one part).
     pub fn new(
         object: &ObjectInput,

@@ -93,6 +93,10 @@ struct RunArgs {
     /// `grasp --refine` does (the row's source name says `+refine`).
     #[arg(long)]
     refine: bool,
+    /// With --refine: the refinement's settings as JSON (`odg_infer::refine::RefineConfig`,
+    /// unknown keys rejected; default docs/MODEL.md § Refinement), recorded in the source name.
+    #[arg(long, value_name = "FILE")]
+    refine_config: Option<PathBuf>,
     /// ours only: draw this many candidates per sample, check them as `grasp --validate` does
     /// and keep the --trials best; where fewer pass, the best of the failures fill the
     /// remaining trials (so the row's success counts them), never more passes than were found.
@@ -154,8 +158,10 @@ struct InferSource {
     generator: odg_infer::Generator,
     limits_rad: Vec<(f64, f64)>,
     squeeze: bool,
-    /// `--refine`, and `--validate N`'s candidates per sample.
+    /// `--refine` (with its settings), and `--validate N`'s candidates per sample.
     refine: bool,
+    refine_config: odg_infer::refine::RefineConfig,
+    refine_config_path: Option<PathBuf>,
     validate: Option<usize>,
     cached: Option<CachedObject>,
 }
@@ -173,6 +179,9 @@ impl GraspSource for InferSource {
         let mut name = self.generator.dir.display().to_string();
         if self.refine {
             name.push_str(" +refine");
+            if let Some(p) = &self.refine_config_path {
+                name.push_str(&format!("({})", p.display()));
+            }
         }
         if let Some(n) = self.validate {
             name.push_str(&format!(" +validate({n})"));
@@ -201,7 +210,7 @@ impl GraspSource for InferSource {
                         &input,
                         &input.face_parts,
                         &input.part_names,
-                        odg_synth::pipeline::SynthConfig::default(),
+                        odg_infer::refine::validation_config(),
                     )
                     .map_err(|e| e.to_string())?,
                 )
@@ -223,7 +232,7 @@ impl GraspSource for InferSource {
             .map_err(|e| e.to_string())?;
         let mut actions = generated.actions;
         if let (true, Some(checker)) = (self.refine, c.checker.as_ref()) {
-            let config = odg_infer::refine::RefineConfig::default();
+            let config = self.refine_config;
             let task =
                 odg_infer::refine::task_region(&c.input.points, &generated.affordance, &config);
             actions = checker
@@ -432,6 +441,9 @@ fn checkpoint_ablation(a: &RunArgs) -> Result<Option<String>> {
 /// The grasp source of `--method`, loaded from `--model` (or the method's default folder).
 fn make_source(a: &RunArgs, squeeze: bool) -> Result<Box<dyn GraspSource>> {
     let root = odg_core::paths::repo_root();
+    if a.refine_config.is_some() && !a.refine {
+        bail!("--refine-config needs --refine");
+    }
     if (a.refine || a.validate.is_some()) && a.method != "ours" {
         bail!(
             "--refine and --validate apply to --method ours only (this is --method {})",
@@ -479,6 +491,10 @@ fn make_source(a: &RunArgs, squeeze: bool) -> Result<Box<dyn GraspSource>> {
                     limits_rad: hand.joint_limits_rad().to_vec(),
                     squeeze,
                     refine: a.refine,
+                    refine_config: crate::cmd::grasp::read_refine_config(
+                        a.refine_config.as_deref(),
+                    )?,
+                    refine_config_path: a.refine_config.clone(),
                     validate: a.validate,
                     cached: None,
                 }));

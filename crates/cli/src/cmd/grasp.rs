@@ -47,6 +47,10 @@ pub struct Args {
     /// the predicted affordance region (docs/MODEL.md, Refinement).
     #[arg(long)]
     refine: bool,
+    /// With --refine: its settings as JSON (`RefineConfig`: optimizer schedule, task_weight,
+    /// task_radius_m, affordance_threshold, min_task_points; unknown keys rejected).
+    #[arg(long, value_name = "FILE")]
+    refine_config: Option<PathBuf>,
     /// Check each grasp as synthesis checks its own (energies, penetration depth, the paper's
     /// and the six-direction MuJoCo protocols) and return only those that pass, best first,
     /// each with its verdicts.
@@ -91,6 +95,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         .as_ref()
         .map(|p| odg_infer::read_frame(p))
         .transpose()?;
+    if a.refine_config.is_some() && !a.refine {
+        bail!("--refine-config needs --refine");
+    }
     let drawn = match a.candidates {
         Some(c) if !a.validate => {
             bail!("--candidates {c} needs --validate: candidates are ranked by the checks")
@@ -123,7 +130,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 &object,
                 &object.face_parts,
                 &object.part_names,
-                odg_synth::pipeline::SynthConfig::default(),
+                odg_infer::refine::validation_config(),
             )
             .context("preparing the object for refinement and validation")?,
         )
@@ -133,7 +140,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let mut refine_seconds = None;
     if let Some(checker) = checker.as_ref().filter(|_| a.refine) {
         let t = Instant::now();
-        let config = odg_infer::refine::RefineConfig::default();
+        let config = read_refine_config(a.refine_config.as_deref())?;
         let task = odg_infer::refine::task_region(&object.points, &generated.affordance, &config);
         samples = checker
             .refine(&samples, &task, &config, a.seed)
@@ -289,6 +296,36 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+/// The refinement settings of `--refine-config` (default: the documented defaults).
+pub fn read_refine_config(
+    path: Option<&std::path::Path>,
+) -> anyhow::Result<odg_infer::refine::RefineConfig> {
+    let Some(path) = path else {
+        return Ok(odg_infer::refine::RefineConfig::default());
+    };
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("reading --refine-config {}", path.display()))?;
+    let config: odg_infer::refine::RefineConfig = serde_json::from_str(&text).with_context(|| {
+        format!(
+            "--refine-config {} is not a refinement config (keys: optimizer, task_weight, task_radius_m, affordance_threshold, min_task_points)",
+            path.display()
+        )
+    })?;
+    config
+        .optimizer
+        .try_validate()
+        .with_context(|| format!("--refine-config {}: optimizer", path.display()))?;
+    if !(config.task_weight.is_finite() && config.task_weight >= 0.0)
+        || !(config.task_radius_m.is_finite() && config.task_radius_m >= 0.0)
+    {
+        bail!(
+            "--refine-config {}: task_weight and task_radius_m must be non-negative numbers",
+            path.display()
+        );
+    }
+    Ok(config)
 }
 
 /// A grasp to write, with what validation found (None without --validate).
