@@ -271,3 +271,149 @@ fn scale_grasp(g: &ParsedGrasp, scale: Real) -> ParsedGrasp {
         squeeze: g.squeeze.as_ref().map(s),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use odg_eval::run::GraspSource as _;
+    use odg_synth::shard::{GraspRecord, GraspSource, ObjectSummary, write_object};
+
+    /// Three grasps on `id`, their x translation marking the object (`mark`) and the grasp.
+    fn write_grasps(dir: &Path, pool: &ObjectPool, id: &str, mark: f64) {
+        let info = pool.info(id).unwrap();
+        let records: Vec<GraspRecord> = (0..3)
+            .map(|i| {
+                let mut a = [0.0; odg_core::ACTION_DIM];
+                a[0] = mark + 0.001 * i as f64;
+                a[1] = 0.1;
+                a[3] = 1.0; // 6D rotation: identity
+                a[7] = 1.0;
+                GraspRecord {
+                    object_id: id.into(),
+                    category: info.category.clone(),
+                    grasp_index: i,
+                    seed: 0,
+                    grasp: a,
+                    pregrasp: a,
+                    squeeze: a,
+                    energy_total: 0.0,
+                    energy_force_closure: 0.0,
+                    energy_distance_m: 0.0,
+                    energy_penetration_object_m: 0.0,
+                    energy_penetration_hand_m: 0.0,
+                    energy_self_penetration_m: 0.0,
+                    energy_joint_limits_rad: 0.0,
+                    penetration_depth_m: 0.0,
+                    contact_links: vec![],
+                    contact_parts: vec![],
+                    contact_shares: vec![],
+                    sim_paper_success: true,
+                    sim_paper_displacement_m: 0.0,
+                    sim_six_success: true,
+                    sim_six_directions_passed: 6,
+                    source: Some(GraspSource::Scale),
+                }
+            })
+            .collect();
+        let summary = ObjectSummary {
+            object_id: id.into(),
+            category: info.category.clone(),
+            seed: 0,
+            candidates: 3,
+            passed_energy: 3,
+            passed_depth: 3,
+            passed_sim: 3,
+            kept: 3,
+            yield_fraction: 1.0,
+            six_direction_success_rate: Some(1.0),
+            mean_penetration_depth_m: Some(0.0),
+            seconds: 0.0,
+            no_grasp_reason: None,
+            stage_seconds: Default::default(),
+            failures: Default::default(),
+        };
+        write_object(dir, &records, &summary, || {}).unwrap();
+    }
+
+    fn ids_of(pool: &ObjectPool, category: &str, split: odg_objects::split::Split) -> Vec<String> {
+        pool.category(category)
+            .unwrap()
+            .instances
+            .iter()
+            .filter(|i| i.split == split)
+            .map(|i| i.id.clone())
+            .collect()
+    }
+
+    #[test]
+    fn retrieval_copies_the_nearest_training_objects_grasps_round_robin() {
+        use odg_objects::split::Split;
+        let pool = ObjectPool::builtin();
+        let dir = tempfile::tempdir().unwrap();
+        let train = ids_of(&pool, "mug", Split::Train);
+        let test = ids_of(&pool, "mug", Split::Test);
+        // Three training mugs with grasps, a test mug with grasps (never retrieved), and a
+        // training can (another category: not a candidate for a mug).
+        for (k, id) in train.iter().take(3).enumerate() {
+            write_grasps(dir.path(), &pool, id, k as f64);
+        }
+        write_grasps(dir.path(), &pool, &test[1], 10.0);
+        write_grasps(
+            dir.path(),
+            &pool,
+            &ids_of(&pool, "can", Split::Train)[0],
+            20.0,
+        );
+        std::fs::write(dir.path().join("run.json"), "{}").unwrap();
+        odg_synth::manifest::seal(dir.path()).unwrap();
+
+        let mut source = RetrievalSource::try_new(dir.path(), false).unwrap();
+        assert_eq!(source.num_training_objects(), 4, "3 mugs and the can");
+        let nearest = source.nearest_objects(&test[0]).unwrap();
+        assert_eq!(nearest.len(), 3, "{nearest:?}");
+        assert!(
+            nearest.iter().all(|(id, _)| train[..3].contains(id)),
+            "{nearest:?}"
+        );
+        assert!(nearest.windows(2).all(|w| w[0].1 <= w[1].1), "{nearest:?}");
+        let mark = |id: &str| train.iter().position(|t| t == id).unwrap() as f64;
+
+        let sample = Sample {
+            key: format!("{}|pour water from the mug", test[0]),
+            object_id: test[0].clone(),
+            category: "mug".into(),
+            group: odg_eval::samples::Group {
+                functional: true,
+                seen: true,
+            },
+            instruction: "pour water from the mug".into(),
+            target: odg_eval::samples::Target::Any,
+            avoid_parts: vec![],
+        };
+        let grasps = source.generate(&sample, 7, 3).unwrap();
+        assert_eq!(grasps.len(), 7);
+        // Round-robin: grasp k comes from the (k mod 3)-th nearest object.
+        for (k, g) in grasps.iter().enumerate() {
+            let from = &nearest[k % 3].0;
+            assert_eq!(g.grasp.translation_m[0].floor(), mark(from), "grasp {k}");
+        }
+        // Deterministic for a seed; the size-scaled variant scales the translation.
+        assert_eq!(source.generate(&sample, 7, 3).unwrap(), grasps);
+        let mut scaled = RetrievalSource::try_new(dir.path(), true).unwrap();
+        let g = scaled.generate(&sample, 1, 3).unwrap()[0];
+        let ratio = pool.info(&test[0]).unwrap().max_diagonal_m
+            / pool.info(&nearest[0].0).unwrap().max_diagonal_m;
+        let raw = grasps[0].grasp.translation_m[1];
+        assert!((g.grasp.translation_m[1] - raw * ratio).abs() < 1e-12);
+
+        // A changed shard is refused, naming it.
+        let shard = odg_synth::shard::object_paths(dir.path(), &train[0]).0;
+        let mut bytes = std::fs::read(&shard).unwrap();
+        bytes.push(0);
+        std::fs::write(&shard, bytes).unwrap();
+        let e = RetrievalSource::try_new(dir.path(), false)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("does not match"), "{e}");
+    }
+}

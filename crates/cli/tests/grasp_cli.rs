@@ -366,3 +366,87 @@ fn grasp_output_is_read_by_sim_eval_and_metrics() {
         );
     }
 }
+
+/// `--refine --validate --candidates`: the file holds only grasps that passed both MuJoCo
+/// protocols, each with its verdicts, and says how many were tried and passed; `sim eval`
+/// on the returned grasps (with the pregrasp and squeeze the checks ran) agrees.
+#[test]
+fn validated_grasps_all_pass_and_say_so() {
+    let d = tempfile::tempdir().expect("tempdir");
+    let out = d.path().join("checked");
+    let r = grasp(&[
+        "--object",
+        "bottle/005",
+        "--instruction",
+        "hold the bottle",
+        "--refine",
+        "--validate",
+        "--candidates",
+        "24",
+        "-n",
+        "3",
+        "--png-px",
+        "0",
+        "--out",
+        out.to_str().expect("utf8"),
+    ]);
+    let stdout = String::from_utf8_lossy(&r.stdout);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(stdout.contains("validated 24 candidates"), "{stdout}");
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("grasps.json")).expect("file"))
+            .expect("json");
+    let generation = &file["generation"];
+    assert_eq!(generation["refined"], true);
+    assert_eq!(generation["candidates_tried"], 24);
+    let passed = generation["candidates_passed"].as_u64().expect("passed");
+    let grasps = file["grasps"].as_array().expect("grasps");
+    assert_eq!(grasps.len() as u64, passed.min(3), "{file}");
+    if (passed as usize) < 3 {
+        assert!(
+            stdout.contains(&format!("only {passed} of the 3")),
+            "{stdout}"
+        );
+    }
+    let failed: u64 = generation["failed_checks"]
+        .as_object()
+        .map(|m| m.values().map(|v| v.as_u64().unwrap_or(0)).sum())
+        .unwrap_or(0);
+    assert_eq!(failed + passed, 24, "{generation}");
+    for g in grasps {
+        assert_eq!(g["source"], "model+refine");
+        assert_eq!(g["check"]["verdict"], "kept");
+        assert_eq!(g["check"]["paper_success"], true);
+        assert_eq!(g["check"]["six_direction_success"], true);
+        assert!(g["squeeze"].is_array() && g["pregrasp"].is_array(), "{g}");
+    }
+    if passed > 0 {
+        let sim = bin()
+            .args(["sim", "eval", "--protocol", "paper", "--json", "--grasps"])
+            .arg(out.join("grasps.json"))
+            .output()
+            .expect("runs");
+        assert!(
+            sim.status.success(),
+            "{}",
+            String::from_utf8_lossy(&sim.stderr)
+        );
+        let doc: serde_json::Value = serde_json::from_slice(&sim.stdout).expect("sim JSON");
+        for r in doc["results"].as_array().expect("results") {
+            assert_eq!(r["paper"]["success"], true, "{r}");
+        }
+    }
+    // --candidates without --validate, or fewer than -n, is refused.
+    let r = grasp(&[
+        "--object",
+        "bottle/005",
+        "--instruction",
+        "hold the bottle",
+        "--candidates",
+        "8",
+        "--out",
+        out.to_str().expect("utf8"),
+    ]);
+    assert!(!r.status.success());
+    assert!(String::from_utf8_lossy(&r.stderr).contains("needs --validate"));
+}
