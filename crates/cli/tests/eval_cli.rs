@@ -287,8 +287,47 @@ fn bad_method_settings_are_named() {
     let r = eval(&["--method", "magic", "--out", o]);
     assert!(!r.status.success());
     assert!(
+        String::from_utf8_lossy(&r.stderr).contains(
+            "--method \"magic\": expected ours, affopt, dgn2, retrieval or retrieval-scaled"
+        ),
+        "{}",
         String::from_utf8_lossy(&r.stderr)
-            .contains("--method \"magic\": expected ours, affopt or dgn2"),
+    );
+    // Options of one method given to another are named.
+    for (args, expected) in [
+        (
+            vec!["--method", "dgn2", "--refine"],
+            "--refine and --validate apply to --method ours",
+        ),
+        (
+            vec!["--data", "/tmp"],
+            "--data applies to --method retrieval",
+        ),
+        (
+            vec!["--refine-config", "/tmp/x.json"],
+            "--refine-config needs --refine",
+        ),
+    ] {
+        let mut a = args.clone();
+        a.extend(["--out", o]);
+        let r = eval(&a);
+        assert!(!r.status.success(), "{args:?}");
+        let stderr = String::from_utf8_lossy(&r.stderr);
+        assert!(stderr.contains(expected), "{args:?}: {stderr}");
+    }
+    // A retrieval folder without grasps of training objects is named.
+    let empty = tempfile::tempdir().expect("tempdir");
+    let r = eval(&[
+        "--method",
+        "retrieval",
+        "--data",
+        empty.path().to_str().expect("utf8"),
+        "--out",
+        o,
+    ]);
+    assert!(!r.status.success());
+    assert!(
+        String::from_utf8_lossy(&r.stderr).contains("no grasps of training objects"),
         "{}",
         String::from_utf8_lossy(&r.stderr)
     );
