@@ -545,4 +545,20 @@ fn the_split_all_covers_the_papers_243_test_instances_and_reserve_the_robot_obje
     let bat = list("all", &["--instructions", f.to_str().expect("utf8")]);
     assert_eq!(bat.len(), 3, "{bat:?}");
     assert!(bat.iter().all(|s| s["category"] == "table_tennis_bat"));
+    // --categories keeps those categories' samples, written as people write them.
+    let two = list("all", &["--categories", "Hair dryer,mug"]);
+    assert_eq!(objects(&two, None).len(), 6, "{two:?}");
+    assert_eq!(
+        two.len(),
+        all.iter()
+            .filter(|s| s["category"] == "hair_dryer" || s["category"] == "mug")
+            .count()
+    );
+    let o = bin()
+        .args(["eval", "--list-samples", "--categories", "mugg"])
+        .output()
+        .expect("runs");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(err.contains("mugg") && err.contains("mug"), "{err}");
 }

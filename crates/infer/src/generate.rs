@@ -179,10 +179,11 @@ impl Generator {
         let points = self.model.pointnet.encode(obs.points.clone());
         sync(&points.token);
         times.pointnet_s = lap(&started, times.text_s + times.encoder_s);
-        let dit_context = self
-            .model
-            .dit
-            .context(&conditioning.hidden_states, conditioning.valid.clone());
+        let dit_context = self.model.dit.context(
+            &conditioning.hidden_states,
+            conditioning.valid.clone(),
+            (points.level2.xyz.clone(), points.level2.features.clone()),
+        );
         for kv in dit_context.key_values.iter().flatten() {
             sync(&kv.value);
         }

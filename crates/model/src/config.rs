@@ -239,6 +239,12 @@ pub struct DitConfig {
     pub num_future_queries: usize,
     /// Sine–cosine frequencies of the time embedding (the embedding has this many values).
     pub time_embedding_dim: usize,
+    /// Local geometry in the head's context: the stage-2 PointNet++ centres (their features
+    /// and xyz, projected to the hidden-state width) are extra keys/values of every
+    /// cross-attention block, beside the hidden states. `false` is the paper's layout (the
+    /// geometry reaches the head only as the global point token); docs/MODEL.md measures both.
+    #[serde(default)]
+    pub point_context: bool,
 }
 
 /// The affordance head.
@@ -385,6 +391,7 @@ impl Default for OdgModelConfig {
                 dropout: 0.1,
                 num_future_queries: 8,
                 time_embedding_dim: 128,
+                point_context: false,
             },
             affordance: AffordanceConfig {
                 fusion_dim: 128,
@@ -435,6 +442,7 @@ impl OdgModelConfig {
                 dropout: 0.1,
                 num_future_queries: 8,
                 time_embedding_dim: 256,
+                point_context: false,
             },
             affordance: AffordanceConfig {
                 fusion_dim: 1024,
@@ -489,6 +497,7 @@ impl OdgModelConfig {
                 dropout: 0.0,
                 num_future_queries: 2,
                 time_embedding_dim: 16,
+                point_context: false,
             },
             affordance: AffordanceConfig {
                 fusion_dim: 16,
@@ -713,7 +722,13 @@ impl OdgModelConfig {
             encoder_frozen,
             encoder_trainable,
             pointnet: count::pointnet(&self.pointnet, self.affordance.fusion_dim),
-            dit: count::dit(&self.dit, self.action_dim, self.pointnet.token_dim(), d_vl),
+            dit: count::dit(
+                &self.dit,
+                self.action_dim,
+                self.pointnet.token_dim(),
+                self.pointnet.stage2.out_channels(),
+                d_vl,
+            ),
             affordance: count::affordance(&self.affordance, &self.pointnet, d_vl),
         }
     }
@@ -843,11 +858,25 @@ pub(crate) mod count {
             + shared_mlp(fp2_out + 6 + fusion_dim, &p.fp1_widths)
     }
 
-    pub fn dit(d: &DitConfig, action_dim: usize, token_dim: usize, d_vl: usize) -> usize {
+    pub fn dit(
+        d: &DitConfig,
+        action_dim: usize,
+        token_dim: usize,
+        centre_channels: usize,
+        d_vl: usize,
+    ) -> usize {
         let h = d.hidden_size;
         let seq = 2 + d.num_future_queries;
-        let inputs =
-            linear(action_dim, h) + linear(token_dim, h) + d.num_future_queries * h + seq * h;
+        let point_context = if d.point_context {
+            linear(centre_channels + 3, d_vl)
+        } else {
+            0
+        };
+        let inputs = linear(action_dim, h)
+            + linear(token_dim, h)
+            + d.num_future_queries * h
+            + seq * h
+            + point_context;
         let time = linear(d.time_embedding_dim, h) + linear(h, h);
         let mut blocks = 0;
         for i in 0..d.depth {

@@ -80,6 +80,15 @@ pub struct TrainConfig {
     pub frozen_steps: u64,
     /// Write a checkpoint every this many steps (and at the end of each stage).
     pub checkpoint_every: u64,
+    /// Flow diagnostics (loss per action group and time bin, the conditioning gap;
+    /// `odg_model::training::diagnostics`) on the step's batch every this many steps, in
+    /// `metrics.jsonl`; 0 turns them off. They cost about one step's forward passes each.
+    #[serde(default = "default_diagnostics_every")]
+    pub diagnostics_every: u64,
+}
+
+fn default_diagnostics_every() -> u64 {
+    10
 }
 
 impl TrainConfig {
@@ -110,6 +119,7 @@ impl TrainConfig {
             grad_clip_global_norm: 1.0,
             frozen_steps: 1_000,
             checkpoint_every: 5_000,
+            diagnostics_every: 100,
         }
     }
 
@@ -142,6 +152,7 @@ impl TrainConfig {
             grad_clip_global_norm: 1.0,
             frozen_steps: 20,
             checkpoint_every: 100,
+            diagnostics_every: default_diagnostics_every(),
         }
     }
 

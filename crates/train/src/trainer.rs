@@ -16,7 +16,9 @@ use odg_model::config::{EncoderConfig, OdgModelConfig};
 use odg_model::data::ActionNormalizer;
 use odg_model::model::OdgModel;
 use odg_model::model::encoder::text::InstructionEncoder;
-use odg_model::training::{Checkpoint, LossValues, training_loss};
+use odg_model::training::{
+    Checkpoint, FlowDiagnostics, LossValues, flow_diagnostics, pool_diagnostics, training_loss,
+};
 use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
@@ -68,8 +70,12 @@ pub struct MetricsLine {
     pub lr_interface: f64,
     /// Optimiser statistics.
     pub optimizer: StepStats,
-    /// Seconds of wall time this step.
+    /// Seconds of wall time this step (with the diagnostics, when they ran).
     pub seconds: f64,
+    /// Flow diagnostics of this step's batch, before the update (every
+    /// `diagnostics_every` steps).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub diagnostics: Option<FlowDiagnostics>,
 }
 
 /// What a run produced.
@@ -83,6 +89,9 @@ pub struct TrainOutcome {
     pub global_step: u64,
     /// Losses of the last step, if any ran in this call.
     pub last: Option<MetricsLine>,
+    /// The diagnostics of the last tenth of this call's steps, pooled (see
+    /// [`odg_model::training::pool_diagnostics`]); `None` when none ran.
+    pub recent_diagnostics: Option<FlowDiagnostics>,
     /// Where the checkpoint is.
     pub checkpoint_dir: PathBuf,
 }
@@ -289,6 +298,8 @@ pub fn train(
         save_checkpoint(&ckpt_dir, model, &meta, optimizer, &state)
     };
     let mut last = None;
+    let mut diagnosed: Vec<(u64, FlowDiagnostics)> = Vec::new();
+    let first_step = global_step;
     'stages: for (stage_index, (name, stage, examples, offset)) in stages.into_iter().enumerate() {
         let schedule = WarmupCosine {
             warmup_steps: stage.warmup_steps,
@@ -311,6 +322,18 @@ pub fn train(
             let picked: Vec<&TrainingExample> = idx.iter().map(|&i| &examples[i]).collect();
             let batch =
                 training_batch(&picked, &shape, &meta.action_normalizer, &mut text, &device);
+            let diagnostics = if config.diagnostics_every > 0
+                && (global_step + 1) % config.diagnostics_every == 0
+                && batch.actions.dims()[0] >= 2
+            {
+                let mut rng = ChaCha8Rng::seed_from_u64(mix(config.seed, global_step, 4));
+                let d = flow_diagnostics(&model, model_config, &batch, &mut rng)?;
+                diagnosed.push((global_step + 1, d.clone()));
+                Some(d)
+            } else {
+                None
+            };
+            // (Seeded after the diagnostics: the step draws the same with them or without.)
             device.seed(mix(config.seed, global_step, 2));
             let mut rng = ChaCha8Rng::seed_from_u64(mix(config.seed, global_step, 3));
             let losses = training_loss(&model, model_config, &batch, &mut rng)?;
@@ -345,6 +368,7 @@ pub fn train(
                 },
                 optimizer: stats,
                 seconds: started.elapsed().as_secs_f64(),
+                diagnostics,
             };
             let json = serde_json::to_string(&line).expect("metrics serialise");
             writeln!(metrics, "{json}").map_err(TrainError::io(&metrics_path))?;
@@ -361,11 +385,27 @@ pub fn train(
     }
     save(&model, &optimizer, global_step)?;
     bar.finish_and_clear();
+    let tail_from = global_step - (global_step - first_step) / 10;
+    let recent: Vec<FlowDiagnostics> = diagnosed
+        .iter()
+        .filter(|(s, _)| *s >= tail_from)
+        .map(|(_, d)| d.clone())
+        .collect();
+    let recent = if recent.is_empty() {
+        diagnosed
+            .last()
+            .map(|(_, d)| d.clone())
+            .into_iter()
+            .collect()
+    } else {
+        recent
+    };
     Ok(TrainOutcome {
         model,
         checkpoint: meta,
         global_step,
         last,
+        recent_diagnostics: pool_diagnostics(&recent),
         checkpoint_dir: ckpt_dir,
     })
 }

@@ -79,6 +79,10 @@ struct RunArgs {
     /// Base seed of the sampler.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// Keep only the samples of these categories (comma-separated names; spaces and hyphens
+    /// count as underscores). An unknown name is refused naming the closest known ones.
+    #[arg(long, value_delimiter = ',', value_name = "NAMES")]
+    categories: Vec<String>,
     /// Evaluate only the first N samples (quick checks; after --sample-every).
     #[arg(long)]
     max_samples: Option<usize>,
@@ -347,6 +351,13 @@ fn evaluate(a: RunArgs) -> Result<()> {
         None => default_instructions(&pool),
     };
     let mut samples = build_samples(&pool, split, &instructions);
+    if !a.categories.is_empty() {
+        let mut keep = std::collections::BTreeSet::new();
+        for name in &a.categories {
+            keep.insert(pool.category(name).context("--categories")?.name.clone());
+        }
+        samples.retain(|s| keep.contains(&s.category));
+    }
     if let Some(k) = a.sample_every {
         if k == 0 {
             bail!("--sample-every 0: expected K >= 1 (1 keeps every sample)");
@@ -361,7 +372,8 @@ fn evaluate(a: RunArgs) -> Result<()> {
     }
     if samples.is_empty() {
         bail!(
-            "no test samples for --split {} with these instructions (their categories are outside the split)",
+            "no test samples for --split {} with these instructions and --categories (their \
+             categories are outside the split)",
             a.split
         );
     }

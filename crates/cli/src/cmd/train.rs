@@ -351,6 +351,32 @@ pub fn train_run(a: &Args) -> Result<PathBuf> {
             outcome.checkpoint_dir.display()
         ),
     }
+    if let Some(d) = &outcome.recent_diagnostics {
+        let bins: Vec<String> = d
+            .time_bins
+            .iter()
+            .map(|b| {
+                format!(
+                    "t {:.2}-{:.2}: {}",
+                    b.t_lo,
+                    b.t_hi,
+                    b.loss.map_or("-".to_string(), |v| format!("{v:.3}"))
+                )
+            })
+            .collect();
+        println!(
+            "diagnostics (last tenth of the steps): action loss {:.4} = translation {:.4}, \
+             rotation {:.4}, joints {:.4}; observations shuffled {:.4}, conditioning gap {:.4} \
+             (near 0: the head ignores the object); {}",
+            d.action,
+            d.translation,
+            d.rotation,
+            d.joints,
+            d.shuffled_action,
+            d.conditioning_gap,
+            bins.join(", ")
+        );
+    }
     Ok(outcome.checkpoint_dir)
 }
 

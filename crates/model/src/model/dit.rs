@@ -8,6 +8,10 @@
 //! blocks run causal self-attention over the action-side sequence. The last token's final
 //! state is decoded to the velocity `v̂ ∈ R^31`.
 //!
+//! With `point_context` ([`DitConfig::point_context`]) the cross-attention blocks also attend
+//! to the stage-2 PointNet++ centres (features and xyz projected to the hidden-state width),
+//! so local geometry reaches the action tokens.
+//!
 //! Time convention: `t = 0` is noise, `t = 1` is data (the paper's; openpi flips it).
 
 use burn::module::Param;
@@ -122,6 +126,8 @@ impl DitBlock {
 pub struct Dit {
     action_in: Linear,
     point_in: Linear,
+    /// Stage-2 centre `[features, xyz]` → hidden-state width (`point_context` only).
+    point_context_in: Option<Linear>,
     future_queries: Param<Tensor<2>>,
     positions: Param<Tensor<2>>,
     time: TimeEmbedding,
@@ -132,12 +138,14 @@ pub struct Dit {
 }
 
 impl Dit {
-    /// Builds the head for actions of `action_dim`, point tokens of `token_dim` and hidden
-    /// states of width `d_vl`.
+    /// Builds the head for actions of `action_dim`, point tokens of `token_dim`, stage-2
+    /// centres of `centre_channels` features (used with `point_context`) and hidden states of
+    /// width `d_vl`.
     pub fn init(
         config: &DitConfig,
         action_dim: usize,
         token_dim: usize,
+        centre_channels: usize,
         d_vl: usize,
         time_scale: f64,
         device: &Device,
@@ -173,6 +181,9 @@ impl Dit {
         Self {
             action_in: LinearConfig::new(action_dim, h).init(device),
             point_in: LinearConfig::new(token_dim, h).init(device),
+            point_context_in: config
+                .point_context
+                .then(|| LinearConfig::new(centre_channels + 3, d_vl).init(device)),
             future_queries: normal([config.num_future_queries, h]),
             positions: normal([seq, h]),
             time: TimeEmbedding {
@@ -189,25 +200,50 @@ impl Dit {
     }
 
     /// Prepares the conditioning: `hidden_states[i]` `[B, S, d_vl]` for every block `i`
-    /// (only even ones are used), `valid` `[B, S]` (1 = real token) or `None`.
-    pub fn context(&self, hidden_states: &[Tensor<3>], valid: Option<Tensor<2>>) -> DitContext {
+    /// (only even ones are used), `valid` `[B, S]` (1 = real token) or `None`, and the stage-2
+    /// centres `(xyz [B, M, 3], features [B, M, C])` (read only with `point_context`, whose
+    /// `M` tokens follow the hidden states in every cross-attention block).
+    pub fn context(
+        &self,
+        hidden_states: &[Tensor<3>],
+        valid: Option<Tensor<2>>,
+        centres: (Tensor<3>, Tensor<3>),
+    ) -> DitContext {
         assert!(
             hidden_states.len() >= self.blocks.len(),
             "Dit::context: {} hidden states for {} blocks",
             hidden_states.len(),
             self.blocks.len()
         );
+        let point_tokens = self
+            .point_context_in
+            .as_ref()
+            .map(|proj| proj.forward(Tensor::cat(vec![centres.1, centres.0], 2)));
         let key_values = self
             .blocks
             .iter()
             .zip(hidden_states)
             .map(|(block, hs)| {
-                block
-                    .context_norm
-                    .as_ref()
-                    .map(|norm| block.attention.key_value(norm.forward(hs.clone())))
+                block.context_norm.as_ref().map(|norm| {
+                    let tokens = match &point_tokens {
+                        Some(p) => Tensor::cat(vec![hs.clone(), p.clone()], 1),
+                        None => hs.clone(),
+                    };
+                    block.attention.key_value(norm.forward(tokens))
+                })
             })
             .collect();
+        let valid = match (&point_tokens, valid) {
+            // The centres are always real tokens.
+            (Some(p), Some(v)) => {
+                let [b, m, _] = p.dims();
+                Some(Tensor::cat(
+                    vec![v.clone(), Tensor::ones([b, m], &v.device())],
+                    1,
+                ))
+            }
+            (_, v) => v,
+        };
         DitContext {
             key_values,
             context_bias: valid.map(padding_bias),

@@ -134,6 +134,7 @@ impl OdgModel {
                 &config.dit,
                 config.action_dim,
                 token,
+                config.pointnet.stage2.out_channels(),
                 d_vl,
                 config.flow.time_embedding_scale,
                 device,
@@ -266,9 +267,11 @@ impl OdgModel {
     pub fn encode(&self, obs: &Observation) -> Result<EncodedObservation> {
         let conditioning = self.encode_conditioning(obs)?;
         let points = self.pointnet.encode(obs.points.clone());
-        let dit_context = self
-            .dit
-            .context(&conditioning.hidden_states, conditioning.valid.clone());
+        let dit_context = self.dit.context(
+            &conditioning.hidden_states,
+            conditioning.valid.clone(),
+            (points.level2.xyz.clone(), points.level2.features.clone()),
+        );
         Ok(EncodedObservation {
             conditioning,
             points,

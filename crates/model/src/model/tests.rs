@@ -10,7 +10,9 @@ use super::*;
 use crate::config::OdgModelConfig;
 use crate::data::ActionNormalizer;
 use crate::inference::{sample_actions, sample_normalized_actions};
-use crate::training::{Checkpoint, OptimizerConfig, Trainer, TrainingBatch, training_loss};
+use crate::training::{
+    Checkpoint, OptimizerConfig, Trainer, TrainingBatch, flow_diagnostics, training_loss,
+};
 
 /// A synthetic batch: each example a box-shaped cloud of its own size and colour, its own
 /// views and "instruction" states, its own action and affordance labels (points with x > 0).
@@ -104,7 +106,13 @@ fn shapes_of_every_stage() {
 #[test]
 fn analytic_parameter_count_matches_the_built_model() {
     let device = Device::flex();
-    for config in [OdgModelConfig::tiny_for_tests(), OdgModelConfig::default()] {
+    let mut with_point_context = OdgModelConfig::tiny_for_tests();
+    with_point_context.dit.point_context = true;
+    for config in [
+        OdgModelConfig::tiny_for_tests(),
+        OdgModelConfig::default(),
+        with_point_context,
+    ] {
         let model = OdgModel::try_new(&config, &device).unwrap();
         assert_eq!(
             model.num_params(),
@@ -149,13 +157,20 @@ impl ModuleVisitor for GradientCheck<'_> {
 
 #[test]
 fn every_trainable_parameter_receives_a_nonzero_gradient() {
-    let config = OdgModelConfig::tiny_for_tests();
+    let mut with_point_context = OdgModelConfig::tiny_for_tests();
+    with_point_context.dit.point_context = true;
+    for config in [OdgModelConfig::tiny_for_tests(), with_point_context] {
+        gradients_reach_every_parameter(&config);
+    }
+}
+
+fn gradients_reach_every_parameter(config: &OdgModelConfig) {
     let device = Device::flex().autodiff();
     device.seed(2);
-    let model = OdgModel::try_new(&config, &device).unwrap();
-    let batch = batch(&config, 2, 2, &device);
+    let model = OdgModel::try_new(config, &device).unwrap();
+    let batch = batch(config, 2, 2, &device);
     let mut rng = ChaCha8Rng::seed_from_u64(2);
-    let loss = training_loss(&model, &config, &batch, &mut rng).unwrap();
+    let loss = training_loss(&model, config, &batch, &mut rng).unwrap();
     assert!(loss.affordance.is_some());
     let grads = loss.total.backward();
     let mut check = GradientCheck {
@@ -175,6 +190,89 @@ fn every_trainable_parameter_receives_a_nonzero_gradient() {
         "parameters without gradient: {:#?}",
         check.without_gradient
     );
+}
+
+/// With `point_context` the velocity depends on where the object's points are even when the
+/// global token is held fixed: the centres reach the head through cross-attention. Without
+/// it, the same change of the centres alone leaves the velocity unchanged.
+#[test]
+fn point_context_lets_the_head_read_the_centres() {
+    for point_context in [false, true] {
+        let mut config = OdgModelConfig::tiny_for_tests();
+        config.dit.point_context = point_context;
+        let device = Device::flex();
+        device.seed(9);
+        let model = OdgModel::try_new(&config, &device).unwrap();
+        let batch = batch(&config, 1, 1, &device);
+        let encoded = model.encode(&batch.observation).unwrap();
+        let mut moved = encoded.clone();
+        let shifted = encoded.points.level2.xyz.clone().add_scalar(0.05);
+        moved.dit_context = model.dit.context(
+            &encoded.conditioning.hidden_states,
+            encoded.conditioning.valid.clone(),
+            (shifted, encoded.points.level2.features.clone()),
+        );
+        let a_t = Tensor::<2>::zeros([1, config.action_dim], &device);
+        let t = Tensor::<1>::from_floats([0.3], &device);
+        let v0 = model.velocity(&encoded, a_t.clone(), t.clone());
+        let v1 = model.velocity(&moved, a_t, t);
+        let change: Vec<f32> = (v1 - v0).abs().max().into_data().try_to_vec().unwrap();
+        let change = change[0];
+        if point_context {
+            assert!(change > 1e-4, "velocity moved by {change}");
+        } else {
+            assert_eq!(change, 0.0);
+        }
+    }
+}
+
+/// With one action for the whole batch, rolling the observations changes nothing: the
+/// shuffled loss equals the matched one (same noise and times), and the groups and time bins
+/// partition the loss.
+#[test]
+fn diagnostics_pair_observations_with_other_actions_under_the_same_noise() {
+    let config = OdgModelConfig::tiny_for_tests();
+    let device = Device::flex().autodiff();
+    device.seed(5);
+    let model = OdgModel::try_new(&config, &device).unwrap();
+    let mut batch = batch(&config, 6, 5, &device);
+    let one = batch.actions.clone().slice([0..1, 0..config.action_dim]);
+    batch.actions = one.repeat_dim(0, 6);
+    let d = flow_diagnostics(&model, &config, &batch, &mut ChaCha8Rng::seed_from_u64(1)).unwrap();
+    assert!(
+        (d.shuffled_action - d.action).abs() < 1e-6 * d.action.max(1.0),
+        "{d:?}"
+    );
+    let groups = (3.0 * d.translation + 6.0 * d.rotation + 22.0 * d.joints) / 31.0;
+    assert!(
+        (groups - d.action).abs() < 1e-6 * d.action.max(1.0),
+        "{d:?}"
+    );
+    let examples: usize = d.time_bins.iter().map(|b| b.examples).sum();
+    assert_eq!(examples, 6);
+    let binned: f64 = d
+        .time_bins
+        .iter()
+        .map(|b| b.loss.unwrap_or(0.0) * b.examples as f64)
+        .sum::<f64>()
+        / 6.0;
+    assert!(
+        (binned - d.action).abs() < 1e-6 * d.action.max(1.0),
+        "{d:?}"
+    );
+    // A one-example batch has nothing to pair with.
+    let single = super::super::training::TrainingBatch {
+        observation: Observation {
+            points: batch.observation.points.clone().slice([0..1]),
+            views: batch.observation.views.clone().slice([0..1]),
+            text_hidden: batch.observation.text_hidden.clone().slice([0..1]),
+            text_valid: batch.observation.text_valid.clone().slice([0..1]),
+            qwen3_vl_prompt: None,
+        },
+        actions: batch.actions.clone().slice([0..1]),
+        affordance: None,
+    };
+    assert!(flow_diagnostics(&model, &config, &single, &mut ChaCha8Rng::seed_from_u64(1)).is_err());
 }
 
 #[test]
@@ -218,6 +316,17 @@ fn overfits_eight_examples_and_the_sampler_reproduces_their_actions() {
     assert!(
         last < 0.05 * first && last < 0.1,
         "flow loss {first} -> {last} (mean of the last 50 steps)"
+    );
+    // A field that memorised eight distinct observation–action pairs reads the observation:
+    // paired with another example's action, its loss is many times the matched one.
+    let d = flow_diagnostics(&model, &config, &batch, &mut ChaCha8Rng::seed_from_u64(4)).unwrap();
+    eprintln!("diagnostics after overfitting: {d:?}");
+    assert!(
+        d.shuffled_action > 5.0 * d.action && d.conditioning_gap > 0.5,
+        "conditioning gap {} (matched {}, shuffled {})",
+        d.conditioning_gap,
+        d.action,
+        d.shuffled_action
     );
     let inference = model.valid();
     let sampled = sample_normalized_actions(

@@ -18,6 +18,10 @@ pub struct FlowSample {
     pub t: Tensor<1>,
     /// Target velocities `a1 − a0` `[B, A]`.
     pub target_velocity: Tensor<2>,
+    /// The noise `a0` `[B, A]` (diagnostics pair it with other examples' actions).
+    pub noise: Tensor<2>,
+    /// The times on the host, as drawn.
+    pub times: Vec<f32>,
 }
 
 /// Draws `[B, A]` standard-normal values.
@@ -43,13 +47,15 @@ pub fn flow_sample<R: Rng>(actions: Tensor<2>, config: &FlowConfig, rng: &mut R)
     });
     let times: Vec<f32> = (0..b).map(|_| beta.sample(rng) as f32).collect();
     let noise = standard_normal([b, a], rng, &device);
-    let t = Tensor::<1>::from_data(TensorData::new(times, [b]), &device);
+    let t = Tensor::<1>::from_data(TensorData::new(times.clone(), [b]), &device);
     let t_col = t.clone().reshape([b, 1]);
     let action_t = noise.clone() * t_col.clone().neg().add_scalar(1.0) + actions.clone() * t_col;
     FlowSample {
         action_t,
         t,
-        target_velocity: actions - noise,
+        target_velocity: actions - noise.clone(),
+        noise,
+        times,
     }
 }
 

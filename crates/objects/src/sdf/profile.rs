@@ -5,6 +5,11 @@ use odg_core::math::Real;
 
 /// Distance from `p` to segment `a`–`b`.
 pub fn distance_point_segment(p: [Real; 2], a: [Real; 2], b: [Real; 2]) -> Real {
+    squared_distance_point_segment(p, a, b).sqrt()
+}
+
+/// Squared distance from `p` to segment `a`–`b` (the polygon loops take one root at the end).
+fn squared_distance_point_segment(p: [Real; 2], a: [Real; 2], b: [Real; 2]) -> Real {
     let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
     let (wx, wy) = (p[0] - a[0], p[1] - a[1]);
     let len2 = ex * ex + ey * ey;
@@ -14,19 +19,22 @@ pub fn distance_point_segment(p: [Real; 2], a: [Real; 2], b: [Real; 2]) -> Real 
         0.0
     };
     let (dx, dy) = (wx - ex * t, wy - ey * t);
-    (dx * dx + dy * dy).sqrt()
+    dx * dx + dy * dy
 }
 
 /// Signed distance to the closed polygon `poly` (either winding; negative inside, by the
 /// crossing rule).
 pub fn signed_distance_polygon(p: [Real; 2], poly: &[[Real; 2]]) -> Real {
-    let n = poly.len();
-    let mut d = Real::INFINITY;
+    let Some(&last) = poly.last() else {
+        return Real::INFINITY;
+    };
+    let mut d2 = Real::INFINITY;
     let mut inside = false;
-    for i in 0..n {
-        let a = poly[i];
-        let b = poly[(i + 1) % n];
-        d = d.min(distance_point_segment(p, a, b));
+    // Segments (last, 0), (0, 1), ...: the minimum and the crossing parity do not depend on
+    // the order, and no index wraps.
+    let mut a = last;
+    for &b in poly {
+        d2 = d2.min(squared_distance_point_segment(p, a, b));
         // Crossing test of a ray towards +u.
         if (a[1] > p[1]) != (b[1] > p[1]) {
             let u_at = a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]);
@@ -34,15 +42,18 @@ pub fn signed_distance_polygon(p: [Real; 2], poly: &[[Real; 2]]) -> Real {
                 inside = !inside;
             }
         }
+        a = b;
     }
+    let d = d2.sqrt();
     if inside { -d } else { d }
 }
 
 /// Unsigned distance to the open polyline `line`.
 pub fn distance_polyline(p: [Real; 2], line: &[[Real; 2]]) -> Real {
     line.windows(2)
-        .map(|w| distance_point_segment(p, w[0], w[1]))
+        .map(|w| squared_distance_point_segment(p, w[0], w[1]))
         .fold(Real::INFINITY, Real::min)
+        .sqrt()
 }
 
 /// A closed (r, z) profile for a solid of revolution from a radius function sampled at
