@@ -99,6 +99,53 @@ mod tests {
         );
     }
 
+    /// The meshes (and the grasps synthesised on them) depend on these values bit for bit:
+    /// the one-root loops must equal the per-segment-root form they replaced.
+    #[test]
+    fn one_root_loops_equal_the_per_segment_root_form_bitwise() {
+        use rand::{Rng, SeedableRng};
+        fn reference_polygon(p: [Real; 2], poly: &[[Real; 2]]) -> Real {
+            let n = poly.len();
+            let mut d = Real::INFINITY;
+            let mut inside = false;
+            for i in 0..n {
+                let (a, b) = (poly[i], poly[(i + 1) % n]);
+                d = d.min(distance_point_segment(p, a, b));
+                if (a[1] > p[1]) != (b[1] > p[1]) {
+                    let u_at = a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]);
+                    if p[0] < u_at {
+                        inside = !inside;
+                    }
+                }
+            }
+            if inside { -d } else { d }
+        }
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        for _ in 0..200 {
+            let n = rng.random_range(3..40);
+            let poly: Vec<[Real; 2]> = (0..n)
+                .map(|k| {
+                    let angle = k as Real / n as Real * std::f64::consts::TAU;
+                    let r = rng.random_range(0.02..0.1);
+                    [r * angle.cos(), r * angle.sin()]
+                })
+                .collect();
+            for _ in 0..50 {
+                let p = [rng.random_range(-0.15..0.15), rng.random_range(-0.15..0.15)];
+                let (new, old) = (
+                    signed_distance_polygon(p, &poly),
+                    reference_polygon(p, &poly),
+                );
+                assert_eq!(new.to_bits(), old.to_bits(), "{p:?}");
+                let line_old = poly
+                    .windows(2)
+                    .map(|w| distance_point_segment(p, w[0], w[1]))
+                    .fold(Real::INFINITY, Real::min);
+                assert_eq!(distance_polyline(p, &poly).to_bits(), line_old.to_bits());
+            }
+        }
+    }
+
     #[test]
     fn polyline_distance_is_to_nearest_segment() {
         let l = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]];
