@@ -12,7 +12,7 @@ use burn::tensor::{Int, TensorData};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use super::flow::flow_sample;
+use super::flow::{flow_sample, interpolate};
 use super::step::TrainingBatch;
 use crate::config::OdgModelConfig;
 use crate::error::{ModelError, Result};
@@ -96,11 +96,9 @@ pub fn flow_diagnostics<R: Rng>(
         0,
         Tensor::<1, Int>::from_data(TensorData::new(rolled, [b]), &device),
     );
-    let t_col = flow.t.clone().reshape([b, 1]);
-    let other_t = flow.noise.clone() * t_col.clone().neg().add_scalar(1.0) + other.clone() * t_col;
-    let shuffled = host(
-        (model.velocity(&encoded, other_t, flow.t.clone()) - (other - flow.noise)).powi_scalar(2),
-    );
+    let (other_t, other_target) = interpolate(flow.noise.clone(), other, flow.t.clone());
+    let shuffled =
+        host((model.velocity(&encoded, other_t, flow.t.clone()) - other_target).powi_scalar(2));
     let mean_over = |values: &[f32], rows: &[usize], dims: std::ops::Range<usize>| -> f64 {
         let mut sum = 0.0f64;
         for &r in rows {

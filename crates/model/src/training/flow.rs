@@ -32,6 +32,15 @@ pub fn standard_normal<R: Rng>(shape: [usize; 2], rng: &mut R, device: &Device) 
     Tensor::from_data(TensorData::new(values, shape), device)
 }
 
+/// The straight path from `noise` `a0` to `actions` `a1` (both `[B, A]`) at times `t` `[B]`:
+/// `(a_t = (1 − t) a0 + t a1, target velocity a1 − a0)`.
+pub fn interpolate(noise: Tensor<2>, actions: Tensor<2>, t: Tensor<1>) -> (Tensor<2>, Tensor<2>) {
+    let [b] = t.dims();
+    let t_col = t.reshape([b, 1]);
+    let action_t = noise.clone() * t_col.clone().neg().add_scalar(1.0) + actions.clone() * t_col;
+    (action_t, actions - noise)
+}
+
 /// Draws noise and times for the normalised actions `a1` `[B, A]`.
 ///
 /// # Panics
@@ -48,12 +57,11 @@ pub fn flow_sample<R: Rng>(actions: Tensor<2>, config: &FlowConfig, rng: &mut R)
     let times: Vec<f32> = (0..b).map(|_| beta.sample(rng) as f32).collect();
     let noise = standard_normal([b, a], rng, &device);
     let t = Tensor::<1>::from_data(TensorData::new(times.clone(), [b]), &device);
-    let t_col = t.clone().reshape([b, 1]);
-    let action_t = noise.clone() * t_col.clone().neg().add_scalar(1.0) + actions.clone() * t_col;
+    let (action_t, target_velocity) = interpolate(noise.clone(), actions, t.clone());
     FlowSample {
         action_t,
         t,
-        target_velocity: actions - noise.clone(),
+        target_velocity,
         noise,
         times,
     }
