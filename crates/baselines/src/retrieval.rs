@@ -15,7 +15,7 @@
 
 use odg_core::GraspAction;
 use odg_core::grasp_file::ParsedGrasp;
-use odg_core::math::{Point3, Real};
+use odg_core::math::{Iso3, Point3, Real};
 use odg_eval::run::GraspSource;
 use odg_eval::samples::Sample;
 use odg_objects::ObjectPool;
@@ -36,7 +36,10 @@ struct TrainingObject {
     id: String,
     category: String,
     max_diagonal_m: Real,
-    cloud: Vec<Point3>,
+    /// Bounding-box extents in the canonical frame, largest first (m).
+    extents_m: [Real; 3],
+    /// The 512-point cloud, meshed on first use (about a second per object).
+    cloud: std::sync::OnceLock<Vec<Point3>>,
     grasps: Vec<ParsedGrasp>,
 }
 
@@ -116,16 +119,16 @@ impl RetrievalSource {
                 dir.display()
             )));
         }
-        use rayon::prelude::*;
         let training: Vec<TrainingObject> = by_object
-            .into_par_iter()
+            .into_iter()
             .map(|(id, (category, grasps))| {
                 let info = pool
                     .info(&id)
                     .map_err(|e| BaselineError::msg(format!("object {id}: {e}")))?;
                 Ok(TrainingObject {
                     max_diagonal_m: info.max_diagonal_m,
-                    cloud: cloud(&pool, &id)?,
+                    extents_m: sorted_descending(info.extents_m),
+                    cloud: std::sync::OnceLock::new(),
                     id,
                     category,
                     grasps,
@@ -139,6 +142,38 @@ impl RetrievalSource {
             training,
             nearest: BTreeMap::new(),
         })
+    }
+
+    /// Training object `i`'s cloud (meshed once).
+    fn cloud_of(&self, i: usize) -> Result<&[Point3]> {
+        let t = &self.training[i];
+        if let Some(c) = t.cloud.get() {
+            return Ok(c);
+        }
+        let c = cloud(&self.pool, &t.id)?;
+        Ok(t.cloud.get_or_init(|| c))
+    }
+
+    /// Of `candidates`, the [`ALIGNED_CANDIDATES`] whose sorted extents are nearest to
+    /// `extents_m` (sum of absolute log ratios); all of them when there are no more.
+    fn nearest_by_extents(&self, candidates: &[usize], extents_m: &[Real; 3]) -> Vec<usize> {
+        if candidates.len() <= ALIGNED_CANDIDATES {
+            return candidates.to_vec();
+        }
+        let mut by: Vec<(usize, Real)> = candidates
+            .iter()
+            .map(|&i| {
+                (
+                    i,
+                    log_ratio_distance(extents_m, &self.training[i].extents_m),
+                )
+            })
+            .collect();
+        by.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+        by.into_iter()
+            .take(ALIGNED_CANDIDATES)
+            .map(|(i, _)| i)
+            .collect()
     }
 
     /// Training objects with grasps.
@@ -173,22 +208,202 @@ impl RetrievalSource {
         } else {
             same
         };
+        // Many candidates (an unseen category: every training object) are first narrowed by
+        // size and proportions, so that only a few need meshing.
+        let candidates = self.nearest_by_extents(&candidates, &sorted_descending(info.extents_m));
         let target = cloud(&self.pool, object_id)?;
         use rayon::prelude::*;
         let mut scored: Vec<(usize, Real)> = candidates
             .par_iter()
             .map(|&i| {
                 let t = &self.training[i];
-                let d =
-                    chamfer_m(&target, &t.cloud) / (0.5 * (info.max_diagonal_m + t.max_diagonal_m));
-                (i, d)
+                let d = chamfer_m(&target, self.cloud_of(i)?)
+                    / (0.5 * (info.max_diagonal_m + t.max_diagonal_m));
+                Ok((i, d))
             })
-            .collect();
+            .collect::<Result<_>>()?;
         scored.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
         scored.truncate(NEAREST_OBJECTS);
         self.nearest.insert(object_id.to_string(), scored.clone());
         Ok(scored)
     }
+}
+
+/// A grasp copied from a training object, in the frame of the object it is retrieved for.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Retrieved {
+    /// Grasp, pregrasp and squeeze.
+    pub grasp: ParsedGrasp,
+    /// The training object it was synthesised on.
+    pub object_id: String,
+    /// That object's distance to the target (Chamfer over the mean maximum diagonal).
+    pub distance: Real,
+}
+
+/// How many training objects, nearest by size and proportions (sorted extents), are compared
+/// by Chamfer distance (aligned first, for a cloud) before the [`NEAREST_OBJECTS`] best are kept.
+pub const ALIGNED_CANDIDATES: usize = 12;
+
+/// Points of a cloud used for alignment (every fourth of the 512: ICP's cost is quadratic).
+const ALIGN_POINTS: usize = 128;
+
+fn sorted_descending(mut v: [Real; 3]) -> [Real; 3] {
+    v.sort_by(|a, b| b.total_cmp(a));
+    v
+}
+
+fn log_ratio_distance(a: &[Real; 3], b: &[Real; 3]) -> Real {
+    (0..3)
+        .map(|k| (a[k].max(1e-4) / b[k].max(1e-4)).ln().abs())
+        .sum()
+}
+
+impl RetrievalSource {
+    /// Round-robin over `nearest` (training indices, distance, and the transform from the
+    /// training object's frame to the target's), `n` grasps, seed-driven order within each.
+    fn round_robin(
+        &self,
+        nearest: &[(usize, Real, Iso3)],
+        target_diagonal_m: Real,
+        n: usize,
+        seed: u64,
+    ) -> std::result::Result<Vec<Retrieved>, String> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut queues: Vec<(usize, Real, Iso3, Vec<usize>)> = nearest
+            .iter()
+            .map(|&(i, d, t)| {
+                let mut order: Vec<usize> = (0..self.training[i].grasps.len()).collect();
+                order.shuffle(&mut rng);
+                (i, d, t, order)
+            })
+            .collect();
+        let total: usize = queues.iter().map(|q| q.3.len()).sum();
+        if total == 0 {
+            return Err("no training grasps near the object".into());
+        }
+        let mut out = Vec::with_capacity(n);
+        // Round-robin over the nearest objects; an object's grasps repeat once all are used.
+        let mut round = 0usize;
+        while out.len() < n {
+            for (i, distance, frame, order) in queues.iter_mut() {
+                if out.len() >= n || order.is_empty() {
+                    continue;
+                }
+                let t = &self.training[*i];
+                let g = t.grasps[order[round % order.len()]];
+                let scale = if self.scale_to_size {
+                    target_diagonal_m / t.max_diagonal_m
+                } else {
+                    1.0
+                };
+                out.push(Retrieved {
+                    grasp: move_grasp(&scale_grasp(&g, scale), frame)?,
+                    object_id: t.id.clone(),
+                    distance: *distance,
+                });
+            }
+            round += 1;
+        }
+        Ok(out)
+    }
+
+    /// `n` grasps for a pool object (canonical frame: copied unchanged).
+    pub fn retrieve_for_pool_object(
+        &mut self,
+        object_id: &str,
+        n: usize,
+        seed: u64,
+    ) -> std::result::Result<Vec<Retrieved>, String> {
+        let nearest: Vec<(usize, Real, Iso3)> = self
+            .nearest_indices(object_id)
+            .map_err(|e| e.to_string())?
+            .into_iter()
+            .map(|(i, d)| (i, d, Iso3::identity()))
+            .collect();
+        let diagonal = self
+            .pool
+            .info(object_id)
+            .map_err(|e| e.to_string())?
+            .max_diagonal_m;
+        self.round_robin(&nearest, diagonal, n, seed)
+    }
+
+    /// `n` grasps for an object given as a cloud in any frame (a user's mesh, metres): the
+    /// [`ALIGNED_CANDIDATES`] training objects nearest by extents along the cloud's principal
+    /// axes (of `category` when
+    /// given and it has training objects with grasps, else of every category) are aligned onto
+    /// the cloud (`odg_geom::align`, rigid), the [`NEAREST_OBJECTS`] best by aligned Chamfer over
+    /// the mean maximum diagonal are kept, and their grasps are moved into the cloud's frame.
+    pub fn retrieve_for_cloud(
+        &self,
+        cloud: &[Point3],
+        category: Option<&str>,
+        n: usize,
+        seed: u64,
+    ) -> std::result::Result<Vec<Retrieved>, String> {
+        if cloud.is_empty() {
+            return Err("an empty cloud".into());
+        }
+        let in_category: Vec<usize> = category
+            .map(|c| {
+                (0..self.training.len())
+                    .filter(|&i| self.training[i].category == c)
+                    .collect()
+            })
+            .unwrap_or_default();
+        let candidates: Vec<usize> = if in_category.is_empty() {
+            (0..self.training.len()).collect()
+        } else {
+            in_category
+        };
+        let thin = |c: &[Point3]| -> Vec<Point3> {
+            let step = (c.len() / ALIGN_POINTS).max(1);
+            c.iter().step_by(step).copied().collect()
+        };
+        let target = thin(cloud);
+        let target_diagonal = max_diagonal(cloud);
+        let candidates =
+            self.nearest_by_extents(&candidates, &odg_geom::align::principal_extents_m(cloud));
+        let config = odg_geom::align::AlignConfig::default();
+        let mut aligned: Vec<(usize, Real, Iso3)> = Vec::new();
+        for &i in &candidates {
+            let t = &self.training[i];
+            let source = thin(self.cloud_of(i).map_err(|e| e.to_string())?);
+            if let Some(a) = odg_geom::align::align_rigid(&source, &target, &config) {
+                let d = a.chamfer_m / (0.5 * (target_diagonal + t.max_diagonal_m));
+                aligned.push((i, d, a.target_from_source));
+            }
+        }
+        aligned.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+        aligned.truncate(NEAREST_OBJECTS);
+        self.round_robin(&aligned, target_diagonal, n, seed)
+    }
+}
+
+/// The largest distance between two points of the cloud's bounding box (m).
+fn max_diagonal(cloud: &[Point3]) -> Real {
+    let mut lo = Point3::new(Real::INFINITY, Real::INFINITY, Real::INFINITY);
+    let mut hi = -lo;
+    for p in cloud {
+        lo = lo.inf(p);
+        hi = hi.sup(p);
+    }
+    (hi - lo).norm()
+}
+
+fn move_grasp(
+    g: &ParsedGrasp,
+    target_from_source: &Iso3,
+) -> std::result::Result<ParsedGrasp, String> {
+    if *target_from_source == Iso3::identity() {
+        return Ok(*g);
+    }
+    let m = |a: &GraspAction| odg_infer::to_frame(a, target_from_source).map_err(|e| e.to_string());
+    Ok(ParsedGrasp {
+        grasp: m(&g.grasp)?,
+        pregrasp: g.pregrasp.as_ref().map(m).transpose()?,
+        squeeze: g.squeeze.as_ref().map(m).transpose()?,
+    })
 }
 
 impl GraspSource for RetrievalSource {
@@ -210,47 +425,12 @@ impl GraspSource for RetrievalSource {
         n: usize,
         seed: u64,
     ) -> std::result::Result<Vec<ParsedGrasp>, String> {
-        let nearest = self
-            .nearest_indices(&sample.object_id)
-            .map_err(|e| e.to_string())?;
-        let target_diagonal = self
-            .pool
-            .info(&sample.object_id)
-            .map_err(|e| e.to_string())?
-            .max_diagonal_m;
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let mut queues: Vec<(usize, Vec<usize>)> = nearest
-            .iter()
-            .map(|&(i, _)| {
-                let mut order: Vec<usize> = (0..self.training[i].grasps.len()).collect();
-                order.shuffle(&mut rng);
-                (i, order)
-            })
-            .collect();
-        let total: usize = queues.iter().map(|q| q.1.len()).sum();
-        if total == 0 {
-            return Err(format!("no training grasps near {}", sample.object_id));
-        }
-        let mut out = Vec::with_capacity(n);
-        // Round-robin over the nearest objects; an object's grasps repeat once all are used.
-        let mut round = 0usize;
-        while out.len() < n {
-            for (i, order) in queues.iter_mut() {
-                if out.len() >= n || order.is_empty() {
-                    continue;
-                }
-                let t = &self.training[*i];
-                let g = t.grasps[order[round % order.len()]];
-                let scale = if self.scale_to_size {
-                    target_diagonal / t.max_diagonal_m
-                } else {
-                    1.0
-                };
-                out.push(scale_grasp(&g, scale));
-            }
-            round += 1;
-        }
-        Ok(out)
+        Ok(self
+            .retrieve_for_pool_object(&sample.object_id, n, seed)
+            .map_err(|e| format!("{}: {e}", sample.object_id))?
+            .into_iter()
+            .map(|r| r.grasp)
+            .collect())
     }
 }
 
@@ -415,5 +595,53 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("does not match"), "{e}");
+    }
+
+    #[test]
+    fn a_training_object_in_a_random_pose_retrieves_its_own_grasps_moved_into_that_pose() {
+        use odg_core::math::{UnitQuat, Vec3};
+        use odg_objects::split::Split;
+        let pool = ObjectPool::builtin();
+        let dir = tempfile::tempdir().unwrap();
+        let train = ids_of(&pool, "mug", Split::Train);
+        for (k, id) in train.iter().take(3).enumerate() {
+            write_grasps(dir.path(), &pool, id, k as f64 * 0.01);
+        }
+        std::fs::write(dir.path().join("run.json"), "{}").unwrap();
+        odg_synth::manifest::seal(dir.path()).unwrap();
+        let source = RetrievalSource::try_new(dir.path(), false).unwrap();
+        let user_from_pool = Iso3::from_parts(
+            Vec3::new(0.3, -0.1, 0.8).into(),
+            UnitQuat::from_euler_angles(2.1, -0.6, 1.3),
+        );
+        let moved: Vec<Point3> = cloud(&pool, &train[1])
+            .unwrap()
+            .iter()
+            .map(|p| user_from_pool * p)
+            .collect();
+        // No category given: every training object is a candidate.
+        let got = source.retrieve_for_cloud(&moved, None, 3, 0).unwrap();
+        assert_eq!(got.len(), 3);
+        assert_eq!(got[0].object_id, train[1], "its own grasps come first");
+        assert!(got[0].distance < 1e-3, "distance {}", got[0].distance);
+        // The grasp's root lands where the original's does, moved by the pose.
+        let own = &source
+            .training
+            .iter()
+            .find(|t| t.id == train[1])
+            .unwrap()
+            .grasps;
+        let root = got[0].grasp.grasp.try_root_pose().unwrap();
+        let best = own
+            .iter()
+            .map(|g| {
+                let expected = user_from_pool * g.grasp.try_root_pose().unwrap();
+                (expected.translation.vector - root.translation.vector).norm()
+                    + expected.rotation.angle_to(&root.rotation)
+            })
+            .fold(Real::INFINITY, Real::min);
+        assert!(best < 2e-3, "off by {best}");
+        // An empty cloud is an error, not a panic.
+        assert!(source.retrieve_for_cloud(&[], None, 3, 0).is_err());
     }
 }

@@ -450,3 +450,144 @@ fn validated_grasps_all_pass_and_say_so() {
     assert!(!r.status.success());
     assert!(String::from_utf8_lossy(&r.stderr).contains("needs --validate"));
 }
+
+/// `--retrieval K --validate`: candidates copied from the nearest training objects' synthesised
+/// grasps (the committed data/opendex-scale) are validated beside the model's; each returned
+/// grasp names its source, and the ones that pass are training grasps of the same category.
+#[test]
+fn retrieval_candidates_are_validated_beside_the_models_and_name_their_source() {
+    let d = tempfile::tempdir().expect("tempdir");
+    let out = d.path().join("retrieved");
+    let r = grasp(&[
+        "--object",
+        "bottle/005",
+        "--instruction",
+        "hold the bottle",
+        "--validate",
+        "--retrieval",
+        "8",
+        "-n",
+        "3",
+        "--png-px",
+        "0",
+        "--out",
+        out.to_str().expect("utf8"),
+    ]);
+    let stdout = String::from_utf8_lossy(&r.stdout);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(stdout.contains("retrieved 8 candidates"), "{stdout}");
+    assert!(stdout.contains("validated 11 candidates"), "{stdout}");
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("grasps.json")).expect("file"))
+            .expect("json");
+    assert_eq!(file["generation"]["candidates_tried"], 11);
+    let grasps = file["grasps"].as_array().expect("grasps");
+    let pool = odg_objects::ObjectPool::builtin();
+    let mut from_retrieval = 0;
+    for g in grasps {
+        assert_eq!(g["check"]["verdict"], "kept", "{g}");
+        let source = g["source"].as_str().expect("source");
+        if let Some(id) = source.strip_prefix("retrieval:") {
+            let info = pool.info(id).expect("a pool id");
+            assert_eq!(info.category, "bottle", "{source}");
+            assert!(
+                info.split.is_trainable(),
+                "{source} is not a training object"
+            );
+            from_retrieval += 1;
+        } else {
+            assert_eq!(source, "model", "{g}");
+        }
+    }
+    assert!(
+        from_retrieval > 0,
+        "no retrieved bottle grasp held on bottle/005: {stdout}"
+    );
+
+    // Retrieval options without --retrieval, or --category on a pool object, are refused.
+    for extra in [
+        &["--data", "data/opendex-scale"][..],
+        &["--retrieval", "2", "--category", "mug"],
+    ] {
+        let mut args = vec![
+            "--object",
+            "bottle/005",
+            "--instruction",
+            "hold the bottle",
+            "--out",
+            out.to_str().expect("utf8"),
+        ];
+        args.extend_from_slice(extra);
+        let r = grasp(&args);
+        assert!(!r.status.success(), "{extra:?} was accepted");
+        let e = String::from_utf8_lossy(&r.stderr);
+        assert!(e.contains("--retrieval") || e.contains("--category"), "{e}");
+    }
+}
+
+/// A training bottle's mesh moved to a random pose: retrieval aligns the training objects onto
+/// it, its own grasps come back in the mesh's frame, and they hold there (`sim eval` on the
+/// file agrees with the verdicts).
+#[test]
+fn retrieval_on_a_mesh_in_a_random_pose_returns_grasps_in_its_frame_that_hold() {
+    use odg_core::math::{Iso3, Point3, UnitQuat, Vec3};
+    let pool = odg_objects::ObjectPool::builtin();
+    let mut mesh = pool.asset("bottle/003").expect("asset").mesh.clone();
+    let pose = Iso3::from_parts(
+        Vec3::new(0.4, -0.25, 0.9).into(),
+        UnitQuat::from_euler_angles(1.9, -0.8, 2.6),
+    );
+    for v in mesh.vertices.iter_mut() {
+        *v = (pose * Point3::from(*v)).coords.into();
+    }
+    let d = tempfile::tempdir().expect("tempdir");
+    let mesh_path = d.path().join("moved_bottle.obj");
+    odg_geom::save_mesh(&mesh_path, &mesh).expect("save");
+    let out = d.path().join("out");
+    let r = grasp(&[
+        "--object",
+        mesh_path.to_str().expect("utf8"),
+        "--instruction",
+        "hold the bottle",
+        "--validate",
+        "--retrieval",
+        "6",
+        "--category",
+        "Bottle",
+        "-n",
+        "3",
+        "--png-px",
+        "0",
+        "--out",
+        out.to_str().expect("utf8"),
+    ]);
+    let stdout = String::from_utf8_lossy(&r.stdout);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("grasps.json")).expect("file"))
+            .expect("json");
+    let own: Vec<&serde_json::Value> = file["grasps"]
+        .as_array()
+        .expect("grasps")
+        .iter()
+        .filter(|g| g["source"] == "retrieval:bottle/003")
+        .collect();
+    assert!(
+        !own.is_empty(),
+        "none of bottle/003's own grasps held: {stdout}"
+    );
+    let sim = bin()
+        .args(["sim", "eval", "--protocol", "paper", "--json", "--grasps"])
+        .arg(out.join("grasps.json"))
+        .output()
+        .expect("runs");
+    assert!(
+        sim.status.success(),
+        "{}",
+        String::from_utf8_lossy(&sim.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&sim.stdout).expect("sim JSON");
+    for r in doc["results"].as_array().expect("results") {
+        assert_eq!(r["paper"]["success"], true, "{r}");
+    }
+}

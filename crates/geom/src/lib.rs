@@ -3,6 +3,7 @@
 //! Geometry for opendexgrasp, on [`odg_core::Mesh`] (metres, counter-clockwise faces seen from
 //! outside):
 //!
+//! - [`align`]: rigid alignment of two clouds of similar objects (principal axes + ICP).
 //! - [`io`]: load OBJ / PLY / STL / glTF by extension ([`io::load_mesh`]); write OBJ and PLY
 //!   ([`io::save_mesh`]).
 //! - [`validate`](mod@validate): watertightness, manifoldness, degenerate faces, winding, orientation
@@ -18,6 +19,7 @@
 //!
 //! All lengths are metres; areas m², volumes m³. Only the CLI converts to cm / cm³.
 
+pub mod align;
 mod column_index;
 pub mod error;
 pub mod hull;

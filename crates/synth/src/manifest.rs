@@ -2,8 +2,8 @@
 //! size and digest, in `manifest.json`, so that a clone can tell a folder that is whole from one
 //! that was truncated, edited or mixed with another run's files.
 //!
-//! `seal` writes the manifest (after compressing any shard that is not yet; the rows are
-//! unchanged); `verify` checks every listed file against it and that the folder holds no shard
+//! `seal` writes the manifest (after rewriting any shard not yet in the current format:
+//! compressed, f32 actions; the same rows); `verify` checks every listed file against it and that the folder holds no shard
 //! or summary the manifest does not list. Readers of a sealed folder (`synth report`, `dataset
 //! build`) verify first. A run may go on in a sealed folder: the next `seal` lists the new
 //! objects.
@@ -45,7 +45,7 @@ pub struct Manifest {
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct SealReport {
     pub files: usize,
-    pub shards_compressed: usize,
+    pub shards_rewritten: usize,
     pub bytes: u64,
     pub objects: usize,
     pub kept: usize,
@@ -84,7 +84,8 @@ fn run_files(dir: &Path) -> Result<Vec<String>, SynthError> {
     Ok(names)
 }
 
-/// Compresses every uncompressed shard of `dir` (same rows), then writes `manifest.json`
+/// Rewrites every shard of `dir` not in the current format (compressed, f32 actions: the
+/// same rows, actions rounded to f32), then writes `manifest.json`
 /// listing every run file. Refuses a folder with `.part` files (a run is writing it) or
 /// without `run.json`.
 pub fn seal(dir: &Path) -> Result<SealReport, SynthError> {
@@ -106,12 +107,12 @@ pub fn seal(dir: &Path) -> Result<SealReport, SynthError> {
     let mut files = Vec::new();
     for name in &names {
         let path = dir.join(name);
-        if name.ends_with(".parquet") && !shard::is_compressed(&path)? {
+        if name.ends_with(".parquet") && !shard::is_current_format(&path)? {
             let rows = shard::read_parquet(&path)?;
             let tmp = dir.join(format!("{name}.part"));
             shard::write_parquet(&tmp, &rows)?;
             std::fs::rename(&tmp, &path).map_err(|e| err(&path, e.to_string()))?;
-            report.shards_compressed += 1;
+            report.shards_rewritten += 1;
         }
         let bytes = std::fs::read(&path).map_err(|e| err(&path, e.to_string()))?;
         if name.ends_with(".summary.json") {
@@ -265,8 +266,11 @@ mod tests {
         let manifest = verify(dir.path()).unwrap().expect("sealed");
         assert_eq!(manifest.kept, 3);
         let shard_path = dir.path().join("mug__000.parquet");
-        assert!(shard::is_compressed(&shard_path).unwrap());
-        assert_eq!(shard::read_parquet(&shard_path).unwrap(), rows);
+        assert!(shard::is_current_format(&shard_path).unwrap());
+        assert_eq!(
+            shard::read_parquet(&shard_path).unwrap(),
+            rows.iter().map(shard::tests::as_stored).collect::<Vec<_>>()
+        );
 
         // A changed summary is named.
         let summary_path = dir.path().join("mug__000.summary.json");

@@ -8,17 +8,56 @@
 use crate::error::SynthError;
 use odg_core::ACTION_DIM;
 use parquet::basic::{Compression, ZstdLevel};
-use parquet::data_type::{BoolType, ByteArray, ByteArrayType, DoubleType, Int32Type, Int64Type};
+use parquet::basic::{Encoding, Type as PhysicalType};
+use parquet::data_type::{
+    BoolType, ByteArray, ByteArrayType, DoubleType, FloatType, Int32Type, Int64Type,
+};
 use parquet::file::properties::WriterProperties;
 use parquet::file::reader::{FileReader, SerializedFileReader};
 use parquet::file::writer::SerializedFileWriter;
 use parquet::record::{ListAccessor, RowAccessor};
+use parquet::schema::types::{ColumnPath, SchemaDescriptor};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 /// The Parquet schema of a shard (documented column by column in `docs/DATASET.md`).
+///
+/// The three actions and the contact shares are `float` (f32) lists written with the
+/// byte-stream-split encoding: the shards are kept in the repository, where they take about
+/// half the bytes of the `double` form ([`SHARD_SCHEMA_F64`], written before 2026-12-24 and
+/// still read). f32 keeps 7 significant digits: under 10 nm on a translation and 0.1 µrad on a
+/// joint, far below what the simulation that validated the f64 grasp can tell apart.
 pub const SHARD_SCHEMA: &str = "
+message opendexgrasp_scale_grasp {
+  required binary object_id (STRING);
+  required binary category (STRING);
+  required int32 grasp_index;
+  required int64 seed;
+  required group grasp (LIST) { repeated group list { required float element; } }
+  required group pregrasp (LIST) { repeated group list { required float element; } }
+  required group squeeze (LIST) { repeated group list { required float element; } }
+  required double energy_total;
+  required double energy_force_closure;
+  required double energy_distance_m;
+  required double energy_penetration_object_m;
+  required double energy_penetration_hand_m;
+  required double energy_self_penetration_m;
+  required double energy_joint_limits_rad;
+  required double penetration_depth_m;
+  required group contact_links (LIST) { repeated group list { required binary element (STRING); } }
+  required group contact_parts (LIST) { repeated group list { required binary element (STRING); } }
+  required group contact_shares (LIST) { repeated group list { required float element; } }
+  required boolean sim_paper_success;
+  required double sim_paper_displacement_m;
+  required boolean sim_six_success;
+  required int32 sim_six_directions_passed;
+  optional binary source (STRING);
+}";
+
+/// The schema of shards written before 2026-12-24: actions and shares as `double`. Read as
+/// before; `synth seal` rewrites such a shard in [`SHARD_SCHEMA`].
+pub const SHARD_SCHEMA_F64: &str = "
 message opendexgrasp_scale_grasp {
   required binary object_id (STRING);
   required binary category (STRING);
@@ -306,16 +345,28 @@ fn write_rows(path: &Path, records: &[GraspRecord], schema: &str) -> Result<(), 
             .map_err(|e| err(format!("schema: {e}")))?,
     );
     let with_source = schema.get_fields().iter().any(|f| f.name() == "source");
+    let descriptor = SchemaDescriptor::new(schema.clone());
+    let float_columns: Vec<ColumnPath> = descriptor
+        .columns()
+        .iter()
+        .filter(|c| c.physical_type() == PhysicalType::FLOAT)
+        .map(|c| c.path().clone())
+        .collect();
+    // The actions are f32 lists in the current schema (f64 in the one before).
+    let float_lists = !float_columns.is_empty();
     // Zstandard: the shards are kept in the repository (`data/`), where size counts; any
     // Parquet reader with zstd support opens them, and shards written uncompressed before
-    // (2026-12-18) read as before.
-    let props = Arc::new(
-        WriterProperties::builder()
-            .set_compression(Compression::ZSTD(
-                ZstdLevel::try_new(9).map_err(|e| err(e.to_string()))?,
-            ))
-            .build(),
-    );
+    // (2026-12-18) read as before. Byte-stream split puts the exponent bytes of the floats
+    // together, where zstd finds the repetition a plain layout hides.
+    let mut builder = WriterProperties::builder().set_compression(Compression::ZSTD(
+        ZstdLevel::try_new(9).map_err(|e| err(e.to_string()))?,
+    ));
+    for path in float_columns {
+        builder = builder
+            .set_column_dictionary_enabled(path.clone(), false)
+            .set_column_encoding(path, Encoding::BYTE_STREAM_SPLIT);
+    }
+    let props = Arc::new(builder.build());
     let file = std::fs::File::create(path).map_err(|e| err(e.to_string()))?;
     let mut writer =
         SerializedFileWriter::new(file, schema, props).map_err(|e| err(e.to_string()))?;
@@ -364,9 +415,14 @@ fn write_rows(path: &Path, records: &[GraspRecord], schema: &str) -> Result<(), 
     fn squeeze_of(x: &GraspRecord) -> &[f64; ACTION_DIM] {
         &x.squeeze
     }
+    let narrow = |v: Vec<f64>| v.into_iter().map(|x| x as f32).collect::<Vec<f32>>();
     for f in [grasp_of, pregrasp_of, squeeze_of] {
         let (v, d, p) = actions(&f);
-        column!(DoubleType, v, Some(&d), Some(&p));
+        if float_lists {
+            column!(FloatType, narrow(v), Some(&d), Some(&p));
+        } else {
+            column!(DoubleType, v, Some(&d), Some(&p));
+        }
     }
     column!(DoubleType, doubles(&|x| x.energy_total));
     column!(DoubleType, doubles(&|x| x.energy_force_closure));
@@ -395,14 +451,15 @@ fn write_rows(path: &Path, records: &[GraspRecord], schema: &str) -> Result<(), 
         Some(&p)
     );
     let (d, p) = list_levels(r.iter().map(|x| x.contact_shares.len()));
-    column!(
-        DoubleType,
-        r.iter()
-            .flat_map(|x| x.contact_shares.iter().copied())
-            .collect::<Vec<_>>(),
-        Some(&d),
-        Some(&p)
-    );
+    let shares: Vec<f64> = r
+        .iter()
+        .flat_map(|x| x.contact_shares.iter().copied())
+        .collect();
+    if float_lists {
+        column!(FloatType, narrow(shares), Some(&d), Some(&p));
+    } else {
+        column!(DoubleType, shares, Some(&d), Some(&p));
+    }
     column!(
         BoolType,
         r.iter().map(|x| x.sim_paper_success).collect::<Vec<_>>()
@@ -432,8 +489,10 @@ fn write_rows(path: &Path, records: &[GraspRecord], schema: &str) -> Result<(), 
     file.sync_all().map_err(|e| err(e.to_string()))
 }
 
-/// Whether a shard's columns are compressed (shards before 2026-12-18 were written without).
-pub fn is_compressed(path: &Path) -> Result<bool, SynthError> {
+/// Whether a shard is in the current format: compressed (shards before 2026-12-18 were
+/// written without) and with f32 actions (f64 before 2026-12-24). `synth seal` rewrites any
+/// other shard in it.
+pub fn is_current_format(path: &Path) -> Result<bool, SynthError> {
     let err = |reason: String| SynthError::Shard {
         path: path.display().to_string(),
         reason,
@@ -442,11 +501,18 @@ pub fn is_compressed(path: &Path) -> Result<bool, SynthError> {
     let reader =
         SerializedFileReader::new(file).map_err(|e| err(format!("not a Parquet file: {e}")))?;
     let meta = reader.metadata();
-    Ok(meta.row_groups().iter().any(|rg| {
+    let compressed = meta.row_groups().iter().any(|rg| {
         rg.columns()
             .iter()
             .any(|c| c.compression() != Compression::UNCOMPRESSED)
-    }))
+    });
+    let schema = meta.file_metadata().schema_descr();
+    let float_actions = schema
+        .columns()
+        .iter()
+        .find(|c| c.path().string() == "grasp.list.element")
+        .is_some_and(|c| c.physical_type() == PhysicalType::FLOAT);
+    Ok(compressed && float_actions)
 }
 
 /// Reads a shard back (every column; errors name the file and the field).
@@ -468,7 +534,13 @@ pub fn read_parquet(path: &Path) -> Result<Vec<GraspRecord>, SynthError> {
         let f = |e: parquet::errors::ParquetError| err(format!("row {i}: {e}"));
         let doubles = |k: usize| -> Result<Vec<f64>, SynthError> {
             let l = row.get_list(k).map_err(f)?;
-            (0..l.len()).map(|j| l.get_double(j).map_err(f)).collect()
+            // f32 in the current schema, f64 in shards written before 2026-12-24.
+            (0..l.len())
+                .map(|j| match l.get_double(j) {
+                    Ok(v) => Ok(v),
+                    Err(_) => l.get_float(j).map(f64::from).map_err(f),
+                })
+                .collect()
         };
         let strings = |k: usize| -> Result<Vec<String>, SynthError> {
             let l = row.get_list(k).map_err(f)?;
@@ -577,24 +649,85 @@ pub(crate) mod tests {
         }
     }
 
+    /// `r` as the current schema stores it: actions and shares rounded to f32.
+    pub(crate) fn as_stored(r: &GraspRecord) -> GraspRecord {
+        let round = |v: f64| v as f32 as f64;
+        GraspRecord {
+            grasp: r.grasp.map(round),
+            pregrasp: r.pregrasp.map(round),
+            squeeze: r.squeeze.map(round),
+            contact_shares: r.contact_shares.iter().copied().map(round).collect(),
+            ..r.clone()
+        }
+    }
+
     #[test]
     fn parquet_round_trip_keeps_every_field() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("x.parquet");
         let records: Vec<GraspRecord> = (0..5).map(record).collect();
         write_parquet(&path, &records).unwrap();
-        assert_eq!(read_parquet(&path).unwrap(), records);
+        let back = read_parquet(&path).unwrap();
+        assert_eq!(back, records.iter().map(as_stored).collect::<Vec<_>>());
+        // Within f32's relative precision of the f64 values.
+        for (b, r) in back.iter().zip(&records) {
+            for (x, y) in b.grasp.iter().zip(&r.grasp) {
+                assert!((x - y).abs() <= 1e-7 * y.abs().max(1e-3), "{x} vs {y}");
+            }
+        }
+        assert!(is_current_format(&path).unwrap());
         write_parquet(&path, &[]).unwrap();
         assert!(read_parquet(&path).unwrap().is_empty());
+    }
+
+    #[test]
+    fn a_shard_with_f64_actions_reads_back_exactly_and_is_not_current() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("f64.parquet");
+        let records: Vec<GraspRecord> = (0..4).map(record).collect();
+        write_rows(&path, &records, SHARD_SCHEMA_F64).unwrap();
+        assert_eq!(read_parquet(&path).unwrap(), records);
+        assert!(!is_current_format(&path).unwrap());
+    }
+
+    #[test]
+    fn the_f32_schema_takes_well_under_the_f64_one_on_synthesis_like_values() {
+        // Values shaped like grasps: a translation of centimetres, a 6D rotation and joints
+        // within their limits, all with full f64 mantissas.
+        let records: Vec<GraspRecord> = (0..64)
+            .map(|i| {
+                let mut r = record(i);
+                for (k, v) in r.grasp.iter_mut().enumerate() {
+                    *v = ((i as f64 * 0.618_033_988_7 + k as f64 * 0.414_213_562_3).sin()) * 0.3;
+                }
+                r.pregrasp = r.grasp.map(|v| v * 0.9 + 0.001);
+                r.squeeze = r.grasp.map(|v| v * 1.05 - 0.002);
+                r
+            })
+            .collect();
+        let dir = tempfile::tempdir().unwrap();
+        let (narrow, wide) = (
+            dir.path().join("f32.parquet"),
+            dir.path().join("f64.parquet"),
+        );
+        write_parquet(&narrow, &records).unwrap();
+        write_rows(&wide, &records, SHARD_SCHEMA_F64).unwrap();
+        let size = |p: &Path| std::fs::metadata(p).unwrap().len() as f64;
+        assert!(
+            size(&narrow) < 0.7 * size(&wide),
+            "{} vs {} bytes",
+            size(&narrow),
+            size(&wide)
+        );
     }
 
     #[test]
     fn a_shard_from_before_the_source_column_reads_back_with_no_source() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("old.parquet");
-        let legacy = SHARD_SCHEMA.replace("  optional binary source (STRING);\n", "");
+        let legacy = SHARD_SCHEMA_F64.replace("  optional binary source (STRING);\n", "");
         assert_ne!(
-            legacy, SHARD_SCHEMA,
+            legacy, SHARD_SCHEMA_F64,
             "the source column's line is in the schema"
         );
         let records: Vec<GraspRecord> = (0..3).map(record).collect();

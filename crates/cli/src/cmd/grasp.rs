@@ -60,6 +60,21 @@ pub struct Args {
     /// (default: `-n`). Fewer may pass: those are returned, and the output says so.
     #[arg(long)]
     candidates: Option<usize>,
+    /// Also take this many candidates from the synthesised grasps of the nearest training
+    /// objects in --data (the retrieval baseline, docs/BASELINES.md): copied unchanged onto a
+    /// pool object; aligned onto a mesh file's shape first (principal axes + ICP, rigid), so a
+    /// mesh in any pose gets them in its own frame. Each returned grasp's `source` says
+    /// `retrieval:<training object>`. Refined and validated with the model's candidates when
+    /// --refine / --validate are given.
+    #[arg(long, value_name = "K", default_value_t = 0)]
+    retrieval: usize,
+    /// With --retrieval: a sealed OpenDex-Scale folder (default data/opendex-scale).
+    #[arg(long, value_name = "DIR")]
+    data: Option<PathBuf>,
+    /// With --retrieval on a mesh file: retrieve from this category's training objects
+    /// ("frying pan", "frying-pan" and "frying_pan" are one name); default every category.
+    #[arg(long)]
+    category: Option<String>,
 }
 
 /// Runs `grasp`.
@@ -106,6 +121,25 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         Some(c) => c,
         None => a.num,
     };
+    if (a.data.is_some() || a.category.is_some()) && a.retrieval == 0 {
+        bail!("--data and --category choose retrieval candidates: they need --retrieval K");
+    }
+    if a.category.is_some() && !as_path.is_file() {
+        bail!(
+            "--category is for a mesh file; the pool object {} has its own category",
+            a.object
+        );
+    }
+    let category = a
+        .category
+        .as_deref()
+        .map(|c| {
+            odg_objects::ObjectPool::builtin()
+                .category(c)
+                .map(|info| info.name.clone())
+                .map_err(|e| anyhow::anyhow!("--category: {e}"))
+        })
+        .transpose()?;
     let started = Instant::now();
     let generated = generator
         .generate(&object, &views, &a.instruction, drawn, a.seed)
@@ -124,6 +158,30 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             }
         })
         .collect();
+    // Where each candidate comes from, in the order of `samples`.
+    let mut sources: Vec<String> = vec!["model".to_string(); samples.len()];
+    let mut retrieval_seconds = None;
+    if a.retrieval > 0 {
+        let t = Instant::now();
+        let data = a
+            .data
+            .clone()
+            .unwrap_or_else(|| odg_core::paths::repo_root().join("data/opendex-scale"));
+        let mut retrieval = odg_baselines::retrieval::RetrievalSource::try_new(&data, false)
+            .with_context(|| format!("--data {}", data.display()))?;
+        let retrieved = if as_path.is_file() {
+            let cloud = mesh_cloud(&object.mesh)?;
+            retrieval.retrieve_for_cloud(&cloud, category.as_deref(), a.retrieval, a.seed)
+        } else {
+            retrieval.retrieve_for_pool_object(&object.id, a.retrieval, a.seed)
+        }
+        .map_err(|e| anyhow::anyhow!("retrieving grasps from {}: {e}", data.display()))?;
+        for r in retrieved {
+            samples.push(r.grasp.grasp);
+            sources.push(format!("retrieval:{}", r.object_id));
+        }
+        retrieval_seconds = Some(t.elapsed().as_secs_f64());
+    }
     let checker = if a.refine || a.validate {
         Some(
             odg_infer::refine::GraspChecker::new(
@@ -147,37 +205,63 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             .context("refining the samples")?;
         refine_seconds = Some(t.elapsed().as_secs_f64());
     }
-    let source = if a.refine { "model+refine" } else { "model" };
+    if a.refine {
+        for s in sources.iter_mut() {
+            s.push_str("+refine");
+        }
+    }
     let mut validation = None;
     // (grasp, pregrasp, squeeze, check) in the order they are written.
     let mut chosen: Vec<Chosen> = samples
         .iter()
+        .zip(&sources)
         .take(a.num)
-        .map(|g| Chosen {
+        .map(|(g, source)| Chosen {
             action: *g,
             pregrasp: None,
             squeeze: None,
             check: None,
+            source: source.clone(),
         })
         .collect();
+    // Per source ("model", "retrieval"): candidates validated and passed.
+    let mut passed_by_source: std::collections::BTreeMap<String, (usize, usize)> =
+        Default::default();
     if let Some(checker) = checker.as_ref().filter(|_| a.validate) {
         let t = Instant::now();
         let checked = checker
             .validate(&samples)
             .context("validating the grasps")?;
+        assert_eq!(
+            checked.len(),
+            samples.len(),
+            "one check per candidate, in order"
+        );
         let seconds = t.elapsed().as_secs_f64();
+        for (c, source) in checked.iter().zip(&sources) {
+            // "model" or "retrieval", whatever the object and refinement.
+            let key = source
+                .split(['+', ':'])
+                .next()
+                .unwrap_or("model")
+                .to_string();
+            let entry = passed_by_source.entry(key).or_insert((0usize, 0usize));
+            entry.0 += 1;
+            entry.1 += usize::from(c.verdict == odg_synth::pipeline::Verdict::Kept);
+        }
         let mut failed = std::collections::BTreeMap::new();
         for c in &checked {
             if c.verdict != odg_synth::pipeline::Verdict::Kept {
                 *failed.entry(c.verdict.as_str().to_string()).or_insert(0) += 1;
             }
         }
-        let mut passed: Vec<&odg_infer::refine::Checked> = checked
+        let mut passed: Vec<(&odg_infer::refine::Checked, &String)> = checked
             .iter()
-            .filter(|c| c.verdict == odg_synth::pipeline::Verdict::Kept)
+            .zip(&sources)
+            .filter(|(c, _)| c.verdict == odg_synth::pipeline::Verdict::Kept)
             .collect();
         // Best first: the smallest displacement under gravity, then the shallowest.
-        passed.sort_by(|x, y| {
+        passed.sort_by(|(x, _), (y, _)| {
             let key = |c: &odg_infer::refine::Checked| {
                 (
                     c.paper_displacement_m.unwrap_or(f64::INFINITY),
@@ -192,7 +276,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         chosen = passed
             .into_iter()
             .take(a.num)
-            .map(Chosen::from_checked)
+            .map(|(c, source)| Chosen::from_checked(c, source))
             .collect();
         validation = Some((checked.len(), num_passed, seconds, failed));
     }
@@ -224,7 +308,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             squeeze: c.squeeze.as_ref().map(in_frame).transpose()?,
             qpos: Some(qpos),
             png,
-            source: Some(source.into()),
+            source: Some(c.source.clone()),
             check: c.check.clone(),
         });
     }
@@ -275,8 +359,21 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         model_seconds,
         path.display()
     );
+    if let Some(s) = retrieval_seconds {
+        println!(
+            "retrieved {} candidates from the nearest training objects in {s:.2} s",
+            a.retrieval
+        );
+    }
     if let Some(s) = refine_seconds {
         println!("refined {} samples in {s:.2} s", samples.len());
+    }
+    if passed_by_source.len() > 1 {
+        let parts: Vec<String> = passed_by_source
+            .iter()
+            .map(|(k, (tried, passed))| format!("{k} {passed} of {tried}"))
+            .collect();
+        println!("passed by source: {}", parts.join(", "));
     }
     if let Some((tried, passed, seconds, failed)) = &validation {
         let reasons: Vec<String> = failed.iter().map(|(k, v)| format!("{k} {v}")).collect();
@@ -334,10 +431,26 @@ struct Chosen {
     pregrasp: Option<odg_core::GraspAction>,
     squeeze: Option<odg_core::GraspAction>,
     check: Option<odg_core::grasp_file::GraspCheck>,
+    /// `model`, `retrieval:<object>`, with `+refine` when refined.
+    source: String,
+}
+
+/// The 512-point farthest-point cloud of a mesh (seed 0), as the retrieval baseline samples
+/// its training objects.
+fn mesh_cloud(mesh: &odg_core::Mesh) -> anyhow::Result<Vec<odg_core::math::Point3>> {
+    let n = odg_objects::variation::SPREAD_POINTS;
+    let samples = odg_geom::sample::sample_surface(mesh, n * 8, 0)
+        .map_err(|e| anyhow::anyhow!("sampling the mesh for retrieval: {e}"))?;
+    Ok(
+        odg_geom::sample::farthest_point_sampling(&samples.points, n, 0)
+            .into_iter()
+            .map(|i| samples.points[i].into())
+            .collect(),
+    )
 }
 
 impl Chosen {
-    fn from_checked(c: &odg_infer::refine::Checked) -> Chosen {
+    fn from_checked(c: &odg_infer::refine::Checked, source: &str) -> Chosen {
         let mut parts: Vec<String> = Vec::new();
         let mut by_share: Vec<&(String, String, f64)> = c.contacts.iter().collect();
         by_share.sort_by(|x, y| y.2.total_cmp(&x.2));
@@ -360,6 +473,7 @@ impl Chosen {
                 contact_distance_m: c.contact_distance_m,
                 contact_parts: parts,
             }),
+            source: source.to_string(),
         }
     }
 }

@@ -134,13 +134,13 @@ pub fn run(args: Args) -> Result<()> {
             let r = odg_synth::manifest::seal(&a.out)
                 .with_context(|| format!("sealing {}", a.out.display()))?;
             println!(
-                "sealed {}: {} files, {} objects, {} kept grasps, {:.1} MB ({} shards compressed now)",
+                "sealed {}: {} files, {} objects, {} kept grasps, {:.1} MB ({} shards rewritten in the current format now)",
                 a.out.display(),
                 r.files,
                 r.objects,
                 r.kept,
                 r.bytes as f64 / 1e6,
-                r.shards_compressed
+                r.shards_rewritten
             );
             return Ok(());
         }
