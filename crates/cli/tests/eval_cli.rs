@@ -307,6 +307,14 @@ fn bad_method_settings_are_named() {
             vec!["--refine-config", "/tmp/x.json"],
             "--refine-config needs --refine",
         ),
+        (
+            vec!["--retrieval", "4"],
+            "--retrieval K adds validated candidates: it needs --method ours and --validate N",
+        ),
+        (
+            vec!["--method", "dgn2", "--retrieval", "4", "--validate", "8"],
+            "--refine and --validate apply to --method ours",
+        ),
     ] {
         let mut a = args.clone();
         a.extend(["--out", o]);
@@ -561,4 +569,42 @@ fn the_split_all_covers_the_papers_243_test_instances_and_reserve_the_robot_obje
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success());
     assert!(err.contains("mugg") && err.contains("mug"), "{err}");
+}
+
+/// `--validate N --retrieval K`: retrieved training grasps are checked beside the model's; every
+/// grasp records its source, and the report counts them by source.
+#[test]
+fn retrieval_candidates_are_recorded_per_grasp_and_counted_by_source() {
+    let out = tempfile::tempdir().expect("tempdir");
+    let o = out.path().to_str().expect("utf8");
+    let r = eval(&[
+        "--split",
+        "func-seen",
+        "--categories",
+        "bottle",
+        "--trials",
+        "3",
+        "--max-samples",
+        "1",
+        "--validate",
+        "3",
+        "--retrieval",
+        "6",
+        "--out",
+        o,
+    ]);
+    let stdout = String::from_utf8_lossy(&r.stdout);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let recs = records(out.path());
+    assert_eq!(recs.len(), 1);
+    let grasps = recs[0]["grasps"].as_array().expect("grasps");
+    assert_eq!(grasps.len(), 3);
+    for g in grasps {
+        let source = g["source"].as_str().expect("a source per grasp");
+        assert!(
+            source == "model" || source.starts_with("retrieval:bottle/"),
+            "{source}"
+        );
+    }
+    assert!(stdout.contains("## Grasps by source"), "{stdout}");
 }

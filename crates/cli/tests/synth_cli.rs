@@ -302,3 +302,84 @@ fn bad_input_is_named() {
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("c.json") && e.contains("bogus"), "{e}");
 }
+
+/// A run split over machines (`--shard i/n`, as a Slurm array or a Kubernetes Indexed Job runs
+/// it, docs/SYNTH.md) and merged by copying the shard folders together gives the same grasps
+/// and summaries as one run, and the merged folder seals and reports.
+#[test]
+fn two_shards_merged_by_file_equal_one_run() {
+    require_deps();
+    let dir = scratch("shards");
+    let objects = ["ball/000", "egg/000"];
+    let run = |out: &Path, shard: &str| {
+        let mut a = vec!["--objects"];
+        a.extend(objects);
+        a.extend([
+            "--per-object",
+            "1",
+            "--iterations",
+            "150",
+            "--seed",
+            "9",
+            "--shard",
+            shard,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let o = synth(&a);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    let (a, b, whole) = (dir.join("a"), dir.join("b"), dir.join("whole"));
+    run(&a, "0/2");
+    run(&b, "1/2");
+    run(&whole, "0/1");
+    assert_eq!(
+        std::fs::read(a.join("run.json")).unwrap(),
+        std::fs::read(b.join("run.json")).unwrap(),
+        "the shards of one run record the same settings"
+    );
+    // The merge: every object file of b into a (run.json is the same).
+    for entry in std::fs::read_dir(&b).unwrap() {
+        let p = entry.unwrap().path();
+        let name = p.file_name().unwrap().to_string_lossy().into_owned();
+        if name != "run.json" {
+            assert!(!a.join(&name).exists(), "{name} is in both shards");
+            std::fs::copy(&p, a.join(&name)).unwrap();
+        }
+    }
+    let names = |d: &Path| {
+        let mut v: Vec<String> = std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    };
+    assert_eq!(names(&a), names(&whole));
+    // Summaries equal but for wall times; shards equal row for row.
+    let timeless = |mut s: serde_json::Value| {
+        s.as_object_mut().unwrap().remove("seconds");
+        s.as_object_mut().unwrap().remove("stage_seconds");
+        s
+    };
+    let (sa, sw) = (summaries(&a), summaries(&whole));
+    assert_eq!(sa.len(), 2);
+    for (x, y) in sa.into_iter().zip(sw) {
+        assert_eq!(timeless(x), timeless(y));
+    }
+    for id in objects {
+        let (pa, pw) = (
+            odg_synth::shard::object_paths(&a, id).0,
+            odg_synth::shard::object_paths(&whole, id).0,
+        );
+        assert_eq!(
+            odg_synth::shard::read_parquet(&pa).unwrap(),
+            odg_synth::shard::read_parquet(&pw).unwrap(),
+            "{id}"
+        );
+    }
+    let o = synth(&["seal", "--out", a.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = synth(&["report", "--out", a.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}

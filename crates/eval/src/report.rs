@@ -396,6 +396,48 @@ pub fn latex_all(rows: &[MethodRow]) -> String {
     )
 }
 
+/// Success by grasp source (`model`, `retrieval`; `+refine` and the object id dropped) over a
+/// result folder's grasps that record one (methods that mix sources: `eval --method ours
+/// --validate N --retrieval K`): (source, grasps, paper-protocol %, six-direction %).
+/// Empty when no grasp records a source.
+pub fn by_source(dir: &Path) -> Result<Vec<(String, usize, f64, f64)>> {
+    let records = read_results(&dir.join("results.jsonl"))?;
+    let mut counts: std::collections::BTreeMap<String, (usize, usize, usize)> = Default::default();
+    for g in records.iter().flat_map(|r| &r.grasps) {
+        let Some(source) = &g.source else { continue };
+        let key = source
+            .split(['+', ':'])
+            .next()
+            .unwrap_or(source)
+            .to_string();
+        let c = counts.entry(key).or_default();
+        c.0 += 1;
+        c.1 += usize::from(g.paper_success);
+        c.2 += usize::from(g.six_dir_success);
+    }
+    Ok(counts
+        .into_iter()
+        .map(|(k, (n, paper, six))| {
+            let pct = |x: usize| 100.0 * x as f64 / n as f64;
+            (k, n, pct(paper), pct(six))
+        })
+        .collect())
+}
+
+/// [`by_source`] as a Markdown table (empty text when there is nothing to show).
+pub fn markdown_by_source(rows: &[(String, usize, f64, f64)]) -> String {
+    if rows.is_empty() {
+        return String::new();
+    }
+    let mut out = String::from(
+        "## Grasps by source\n\n| source | grasps | SR % (paper) | SR6 % |\n|---|---|---|---|\n",
+    );
+    for (k, n, paper, six) in rows {
+        out.push_str(&format!("| {k} | {n} | {paper:.1} | {six:.1} |\n"));
+    }
+    out
+}
+
 /// Reads `dirs` and writes `out/results.md`, `out/results.tex`, `out/results.json`.
 pub fn write_report(dirs: &[&Path], out: &Path) -> Result<Vec<MethodRow>> {
     let rows = dirs
@@ -442,6 +484,7 @@ mod tests {
             error: None,
             judge_score: None,
             judge_error: None,
+            source: None,
         }
     }
 
@@ -462,6 +505,38 @@ mod tests {
             seconds_per_grasp: Some(0.1),
             error,
         }
+    }
+
+    #[test]
+    fn grasps_are_counted_by_source_without_refine_or_object() {
+        let with = |source: Option<&str>, success: bool, six: bool| GraspRecord {
+            source: source.map(String::from),
+            ..grasp(success, 1.0, six, true, 0.0)
+        };
+        let a = record(
+            "a",
+            vec![
+                with(Some("model+refine"), true, false),
+                with(Some("retrieval:mug/001+refine"), true, true),
+                with(Some("retrieval:mug/004"), false, false),
+                with(None, true, true),
+            ],
+            None,
+        );
+        let dir = tempfile::tempdir().expect("tempdir");
+        let line = serde_json::to_string(&a).expect("serialises");
+        std::fs::write(dir.path().join("results.jsonl"), format!("{line}\n")).expect("write");
+        let rows = by_source(dir.path()).expect("reads");
+        assert_eq!(
+            rows,
+            vec![
+                ("model".to_string(), 1, 100.0, 0.0),
+                ("retrieval".to_string(), 2, 50.0, 50.0)
+            ]
+        );
+        let md = markdown_by_source(&rows);
+        assert!(md.contains("| retrieval | 2 | 50.0 | 50.0 |"), "{md}");
+        assert!(markdown_by_source(&[]).is_empty());
     }
 
     #[test]

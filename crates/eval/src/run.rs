@@ -35,6 +35,13 @@ pub trait GraspSource {
         n: usize,
         seed: u64,
     ) -> std::result::Result<Vec<ParsedGrasp>, String>;
+
+    /// Where each grasp of the last `generate` came from (`model`, `retrieval:<object>`, with
+    /// `+refine` when refined), for a source that mixes several; None when it does not say.
+    /// Recorded per grasp in `results.jsonl` and summarised by source in the report.
+    fn last_sources(&self) -> Option<Vec<String>> {
+        None
+    }
 }
 
 /// Scores grasps perceptually (the optional VLM judge, [`crate::judge`]): 0–10 for one grasp
@@ -97,6 +104,9 @@ pub struct GraspRecord {
     /// Why the judge gave no score for this grasp (runs with a judge only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub judge_error: Option<String>,
+    /// Where the grasp came from, when the method mixes sources (`GraspSource::last_sources`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub source: Option<String>,
 }
 
 /// One sample's results (one line of `results.jsonl`).
@@ -223,6 +233,7 @@ fn eval_sample(
     let started = Instant::now();
     let parsed = source.generate(sample, settings.trials, seed)?;
     let seconds_per_grasp = started.elapsed().as_secs_f64() / parsed.len().max(1) as f64;
+    let sources = source.last_sources().filter(|s| s.len() == parsed.len());
     if parsed.len() != settings.trials {
         return Err(format!(
             "the source returned {} grasps, {} asked",
@@ -255,6 +266,7 @@ fn eval_sample(
             error,
             judge_score,
             judge_error,
+            source: sources.as_ref().map(|s| s[i].clone()),
         });
     }
     let diversity = style_diversity(&actions)?;

@@ -55,6 +55,7 @@ fn target(id: &str) -> ImportTarget {
         expected_bbox_diagonal_m: None,
         up_axis: None,
         split: None,
+        keep_frame: false,
     }
 }
 
@@ -490,5 +491,48 @@ fn damaged_and_millimetre_ycb_scans_are_repaired_and_rescaled() {
         "{} vs {}",
         r.max_diagonal_m,
         original.max_diagonal_m
+    );
+}
+
+#[test]
+fn keep_frame_leaves_the_files_origin_where_it_was_and_only_converts_units() {
+    let dir = tempfile::tempdir().unwrap();
+    // A 6 × 4 × 2 cm box away from the origin, written in millimetres.
+    let lo = [0.30, -0.10, 0.05];
+    let hi = [0.36, -0.06, 0.07];
+    write_obj(&dir.path().join("off.obj"), &unit_box(lo, hi), 1000.0);
+    let mut t = target("off");
+    t.units = Units::Mm;
+    let centred = import_mesh_file(
+        &dir.path().join("off.obj"),
+        &t,
+        None,
+        &ImportConfig::default(),
+    )
+    .unwrap();
+    let (c_lo, c_hi) = centred.mesh.aabb().unwrap();
+    assert!(
+        (c_lo.coords + c_hi.coords).norm() < 1e-9,
+        "recentred by default"
+    );
+    t.keep_frame = true;
+    let kept = import_mesh_file(
+        &dir.path().join("off.obj"),
+        &t,
+        None,
+        &ImportConfig::default(),
+    )
+    .unwrap();
+    let (k_lo, k_hi) = kept.mesh.aabb().unwrap();
+    for i in 0..3 {
+        assert!(
+            (k_lo[i] - lo[i]).abs() < 1e-9 && (k_hi[i] - hi[i]).abs() < 1e-9,
+            "{k_lo} {k_hi}"
+        );
+    }
+    assert!(
+        !repairs(&kept).iter().any(|r| r.contains("recentred")),
+        "{:?}",
+        repairs(&kept)
     );
 }

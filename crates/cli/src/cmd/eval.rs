@@ -106,6 +106,11 @@ struct RunArgs {
     /// remaining trials (so the row's success counts them), never more passes than were found.
     #[arg(long, value_name = "N")]
     validate: Option<usize>,
+    /// ours with --validate only: also K candidates per sample from the synthesised grasps of
+    /// the nearest training objects (--data), checked with the model's, as `grasp --retrieval`
+    /// does; each grasp's source is recorded and the report counts them by source.
+    #[arg(long, value_name = "K")]
+    retrieval: Option<usize>,
     /// Simulation settings as JSON (`SimConfig`, unknown keys rejected; docs/SIM.md), recorded
     /// in run.json. Default: the documented defaults.
     #[arg(long, value_name = "FILE")]
@@ -167,6 +172,10 @@ struct InferSource {
     refine_config: odg_infer::refine::RefineConfig,
     refine_config_path: Option<PathBuf>,
     validate: Option<usize>,
+    /// `--retrieval K`: the training grasps and how many candidates to take from them.
+    retrieval: Option<(odg_baselines::retrieval::RetrievalSource, usize)>,
+    /// The sources of the last `generate`'s grasps (with --retrieval).
+    last_sources: Vec<String>,
     cached: Option<CachedObject>,
 }
 
@@ -190,7 +199,14 @@ impl GraspSource for InferSource {
         if let Some(n) = self.validate {
             name.push_str(&format!(" +validate({n})"));
         }
+        if let Some((_, k)) = &self.retrieval {
+            name.push_str(&format!(" +retrieval({k})"));
+        }
         name
+    }
+
+    fn last_sources(&self) -> Option<Vec<String>> {
+        self.retrieval.as_ref().map(|_| self.last_sources.clone())
     }
     fn generate(
         &mut self,
@@ -235,6 +251,18 @@ impl GraspSource for InferSource {
             .generate(&c.input, &c.views, &sample.instruction, drawn, seed)
             .map_err(|e| e.to_string())?;
         let mut actions = generated.actions;
+        let mut sources = vec!["model".to_string(); actions.len()];
+        if let Some((retrieval, k)) = self.retrieval.as_mut() {
+            for r in retrieval.retrieve_for_pool_object(&sample.object_id, *k, seed)? {
+                actions.push(r.grasp.grasp);
+                sources.push(format!("retrieval:{}", r.object_id));
+            }
+        }
+        if self.refine {
+            for s in sources.iter_mut() {
+                s.push_str("+refine");
+            }
+        }
         if let (true, Some(checker)) = (self.refine, c.checker.as_ref()) {
             let config = self.refine_config;
             let task =
@@ -248,6 +276,7 @@ impl GraspSource for InferSource {
                 .then(|| odg_infer::squeeze(a, &self.limits_rad))
         };
         let Some(checker) = c.checker.as_ref().filter(|_| self.validate.is_some()) else {
+            self.last_sources = sources.into_iter().take(n).collect();
             return Ok(actions
                 .into_iter()
                 .take(n)
@@ -258,7 +287,9 @@ impl GraspSource for InferSource {
                 })
                 .collect());
         };
-        let mut checked = checker.validate(&actions).map_err(|e| e.to_string())?;
+        let checked = checker.validate(&actions).map_err(|e| e.to_string())?;
+        let mut checked: Vec<(odg_infer::refine::Checked, String)> =
+            checked.into_iter().zip(sources).collect();
         // Passes first (smallest displacement first), then failures by how far they got.
         let stage = |v: odg_synth::pipeline::Verdict| {
             use odg_synth::pipeline::Verdict::*;
@@ -270,17 +301,18 @@ impl GraspSource for InferSource {
                 Energy => 4,
             }
         };
-        checked.sort_by(|x, y| {
+        checked.sort_by(|(x, _), (y, _)| {
             stage(x.verdict).cmp(&stage(y.verdict)).then(
                 x.paper_displacement_m
                     .unwrap_or(f64::INFINITY)
                     .total_cmp(&y.paper_displacement_m.unwrap_or(f64::INFINITY)),
             )
         });
+        checked.truncate(n);
+        self.last_sources = checked.iter().map(|(_, s)| s.clone()).collect();
         Ok(checked
             .into_iter()
-            .take(n)
-            .map(|k| ParsedGrasp {
+            .map(|(k, _)| ParsedGrasp {
                 // A checked grasp keeps the pregrasp and squeeze its checks simulated.
                 squeeze: k.squeeze.or_else(|| paper_squeeze(&k.action)),
                 pregrasp: k.pregrasp,
@@ -420,6 +452,8 @@ fn evaluate(a: RunArgs) -> Result<()> {
     let rows =
         odg_eval::report::write_report(&[out.as_path()], &out).context("writing the tables")?;
     print!("{}", odg_eval::report::markdown_all(&rows));
+    let by_source = odg_eval::report::by_source(&out).context("counting grasps by source")?;
+    print!("{}", odg_eval::report::markdown_by_source(&by_source));
     Ok(())
 }
 
@@ -462,9 +496,20 @@ fn make_source(a: &RunArgs, squeeze: bool) -> Result<Box<dyn GraspSource>> {
             a.method
         );
     }
-    if a.data.is_some() && !a.method.starts_with("retrieval") {
+    if a.retrieval.is_some() && (a.method != "ours" || a.validate.is_none()) {
         bail!(
-            "--data applies to --method retrieval / retrieval-scaled only (this is --method {})",
+            "--retrieval K adds validated candidates: it needs --method ours and --validate N (this is --method {}{})",
+            a.method,
+            if a.validate.is_none() {
+                ", without --validate"
+            } else {
+                ""
+            }
+        );
+    }
+    if a.data.is_some() && !a.method.starts_with("retrieval") && a.retrieval.is_none() {
+        bail!(
+            "--data applies to --method retrieval / retrieval-scaled, or to ours with --retrieval K (this is --method {})",
             a.method
         );
     }
@@ -508,6 +553,22 @@ fn make_source(a: &RunArgs, squeeze: bool) -> Result<Box<dyn GraspSource>> {
                     )?,
                     refine_config_path: a.refine_config.clone(),
                     validate: a.validate,
+                    retrieval: match a.retrieval {
+                        Some(k) => {
+                            let dir = a
+                                .data
+                                .clone()
+                                .unwrap_or_else(|| root.join("data/opendex-scale"));
+                            let source =
+                                odg_baselines::retrieval::RetrievalSource::try_new(&dir, false)
+                                    .with_context(|| {
+                                        format!("--retrieval: reading {}", dir.display())
+                                    })?;
+                            Some((source, k))
+                        }
+                        None => None,
+                    },
+                    last_sources: Vec::new(),
                     cached: None,
                 }));
             }

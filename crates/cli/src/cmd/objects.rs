@@ -125,6 +125,10 @@ enum ObjectsCommand {
         /// stem names no object: `mesh`, `model`, `textured`, ...).
         #[arg(long, requires = "mesh")]
         id: Option<String>,
+        /// With --mesh: keep the file's origin (no recentring), so that the solid, and the
+        /// grasps made on it, are in the file's frame (in metres after --units).
+        #[arg(long, requires = "mesh")]
+        keep_frame: bool,
         /// Write each imported solid as `<dir>/<id>.obj` (+ `.parts.json` sidecar). An existing
         /// file there is refused unless --replace is given; a source file is never overwritten.
         #[arg(long)]
@@ -172,6 +176,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             category,
             units,
             id,
+            keep_frame,
             out_dir,
             replace,
             json,
@@ -182,6 +187,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             &category,
             &units,
             id,
+            keep_frame,
             out_dir.map(|dir| (dir, replace)),
             json,
         ),
@@ -680,6 +686,7 @@ fn import(
     category: &str,
     units: &str,
     id: Option<String>,
+    keep_frame: bool,
     out_dir: Option<(PathBuf, bool)>,
     json: bool,
 ) -> anyhow::Result<()> {
@@ -710,11 +717,16 @@ fn import(
                 .unwrap_or(Functionality::NonFunctional),
             exposure: builtin.map(|b| b.exposure).unwrap_or(Exposure::Seen),
             parts: vec![],
-            canonical_frame: "as in the file, centred".into(),
+            canonical_frame: if keep_frame {
+                "as in the file".into()
+            } else {
+                "as in the file, centred".into()
+            },
             units,
             expected_bbox_diagonal_m: None,
             up_axis: None,
             split: None,
+            keep_frame,
         };
         vec![
             odg_objects::import::import_mesh_file(&path, &target, None, &cfg)

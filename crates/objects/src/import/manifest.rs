@@ -192,6 +192,7 @@ pub fn import_manifest(
             expected_bbox_diagonal_m: None,
             up_axis: o.up_axis.clone(),
             split: o.split,
+            keep_frame: false,
         };
         let labels = match (&o.face_parts, &o.vertex_parts) {
             (Some(f), _) => Some(GivenLabels::PerFace(f.clone())),

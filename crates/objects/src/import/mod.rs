@@ -102,6 +102,9 @@ pub struct ImportTarget {
     pub up_axis: Option<String>,
     /// Split, where the source says.
     pub split: Option<Split>,
+    /// Keep the file's origin and axes (no recentring): the imported object frame is the
+    /// file's, in metres, so that grasps made on it are in the frame the user gave.
+    pub keep_frame: bool,
 }
 
 /// Part labels given beside a mesh.
@@ -342,7 +345,7 @@ pub fn import_mesh_file(
     }
     let (lo, hi) = mesh.aabb().expect("a loaded mesh has vertices");
     let centre = (lo.coords + hi.coords) * 0.5;
-    if centre.norm() > 1e-9 {
+    if centre.norm() > 1e-9 && !target.keep_frame {
         mesh = mesh.map_vertices(|p| p - centre);
         repairs.push(format!(
             "recentred: moved by ({:.4}, {:.4}, {:.4}) m",

@@ -202,6 +202,7 @@ pub fn import_omni6dpose(
             expected_bbox_diagonal_m: Some(expected),
             up_axis,
             split,
+            keep_frame: false,
         };
         out.push(import_mesh_file(&mesh_path, &target, None, config)?);
     }
