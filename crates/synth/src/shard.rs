@@ -25,7 +25,7 @@ use std::sync::Arc;
 ///
 /// The three actions and the contact shares are `float` (f32) lists written with the
 /// byte-stream-split encoding: the shards are kept in the repository, where they take about
-/// half the bytes of the `double` form ([`SHARD_SCHEMA_F64`], written before 2026-12-24 and
+/// half the bytes of the `double` form ([`shard_schema_f64`], written before 2026-12-24 and
 /// still read). f32 keeps 7 significant digits: under 10 nm on a translation and 0.1 µrad on a
 /// joint, far below what the simulation that validated the f64 grasp can tell apart.
 pub const SHARD_SCHEMA: &str = "
@@ -55,34 +55,11 @@ message opendexgrasp_scale_grasp {
   optional binary source (STRING);
 }";
 
-/// The schema of shards written before 2026-12-24: actions and shares as `double`. Read as
-/// before; `synth seal` rewrites such a shard in [`SHARD_SCHEMA`].
-pub const SHARD_SCHEMA_F64: &str = "
-message opendexgrasp_scale_grasp {
-  required binary object_id (STRING);
-  required binary category (STRING);
-  required int32 grasp_index;
-  required int64 seed;
-  required group grasp (LIST) { repeated group list { required double element; } }
-  required group pregrasp (LIST) { repeated group list { required double element; } }
-  required group squeeze (LIST) { repeated group list { required double element; } }
-  required double energy_total;
-  required double energy_force_closure;
-  required double energy_distance_m;
-  required double energy_penetration_object_m;
-  required double energy_penetration_hand_m;
-  required double energy_self_penetration_m;
-  required double energy_joint_limits_rad;
-  required double penetration_depth_m;
-  required group contact_links (LIST) { repeated group list { required binary element (STRING); } }
-  required group contact_parts (LIST) { repeated group list { required binary element (STRING); } }
-  required group contact_shares (LIST) { repeated group list { required double element; } }
-  required boolean sim_paper_success;
-  required double sim_paper_displacement_m;
-  required boolean sim_six_success;
-  required int32 sim_six_directions_passed;
-  optional binary source (STRING);
-}";
+/// The schema of shards written before 2026-12-24: [`SHARD_SCHEMA`] with actions and shares as
+/// `double`. Read as before; `synth seal` rewrites such a shard in [`SHARD_SCHEMA`].
+pub fn shard_schema_f64() -> String {
+    SHARD_SCHEMA.replace("required float element", "required double element")
+}
 
 /// Where a shard's grasp comes from (the `source` column).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -685,7 +662,7 @@ pub(crate) mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("f64.parquet");
         let records: Vec<GraspRecord> = (0..4).map(record).collect();
-        write_rows(&path, &records, SHARD_SCHEMA_F64).unwrap();
+        write_rows(&path, &records, &shard_schema_f64()).unwrap();
         assert_eq!(read_parquet(&path).unwrap(), records);
         assert!(!is_current_format(&path).unwrap());
     }
@@ -711,7 +688,7 @@ pub(crate) mod tests {
             dir.path().join("f64.parquet"),
         );
         write_parquet(&narrow, &records).unwrap();
-        write_rows(&wide, &records, SHARD_SCHEMA_F64).unwrap();
+        write_rows(&wide, &records, &shard_schema_f64()).unwrap();
         let size = |p: &Path| std::fs::metadata(p).unwrap().len() as f64;
         assert!(
             size(&narrow) < 0.7 * size(&wide),
@@ -725,9 +702,10 @@ pub(crate) mod tests {
     fn a_shard_from_before_the_source_column_reads_back_with_no_source() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("old.parquet");
-        let legacy = SHARD_SCHEMA_F64.replace("  optional binary source (STRING);\n", "");
+        let legacy = shard_schema_f64().replace("  optional binary source (STRING);\n", "");
         assert_ne!(
-            legacy, SHARD_SCHEMA_F64,
+            legacy,
+            shard_schema_f64(),
             "the source column's line is in the schema"
         );
         let records: Vec<GraspRecord> = (0..3).map(record).collect();
