@@ -8,7 +8,8 @@
 //!    file units means metres, 10–3000 means millimetres; anything else is refused as
 //!    ambiguous), or matched to known dimensions (Omni6DPose);
 //! 3. optional up-axis change to z up;
-//! 4. recentring: the bounding-box centre moves to the origin;
+//! 4. recentring: the bounding-box centre moves to the origin (not with
+//!    [`ImportTarget::keep_frame`]: the file's frame is kept, in metres);
 //! 5. solid check: weld vertices closer than 1 µm and drop collapsed faces; a closed,
 //!    consistently wound mesh is kept (flipped if inward); anything else is re-meshed into a
 //!    watertight solid ([`repair`]) or rejected with [`ObjectsError::Unrepairable`].
@@ -452,10 +453,14 @@ pub fn import_mesh_file(
             .collect();
         r.mesh
     };
-    // The frame stays centred after repair.
-    let (lo, hi) = mesh.aabb().expect("mesh has vertices");
-    let centre = (lo.coords + hi.coords) * 0.5;
-    let mesh = mesh.map_vertices(|p| p - centre);
+    // The frame stays centred after repair (or stays the file's with `keep_frame`).
+    let mesh = if target.keep_frame {
+        mesh
+    } else {
+        let (lo, hi) = mesh.aabb().expect("mesh has vertices");
+        let centre = (lo.coords + hi.coords) * 0.5;
+        mesh.map_vertices(|p| p - centre)
+    };
     for line in &repairs {
         log::info!("{}: {line}", path.display());
     }
