@@ -232,11 +232,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         let checked = checker
             .validate(&samples)
             .context("validating the grasps")?;
-        assert_eq!(
-            checked.len(),
-            samples.len(),
-            "one check per candidate, in order"
-        );
+        if checked.len() != samples.len() {
+            bail!(
+                "validation returned {} checks for {} candidates (expected one each, in order)",
+                checked.len(),
+                samples.len()
+            );
+        }
         let seconds = t.elapsed().as_secs_f64();
         for (c, source) in checked.iter().zip(&sources) {
             // "model" or "retrieval", whatever the object and refinement.
