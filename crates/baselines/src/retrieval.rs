@@ -18,6 +18,7 @@ use odg_core::grasp_file::ParsedGrasp;
 use odg_core::math::{Iso3, Point3, Real};
 use odg_eval::run::GraspSource;
 use odg_eval::samples::Sample;
+use odg_infer::instruction::{InstructedParts, contact_tier};
 use odg_objects::ObjectPool;
 use odg_objects::variation::{SPREAD_POINTS, chamfer_m};
 use rand::SeedableRng;
@@ -41,6 +42,23 @@ struct TrainingObject {
     /// The 512-point cloud, meshed on first use (about a second per object).
     cloud: std::sync::OnceLock<Vec<Point3>>,
     grasps: Vec<ParsedGrasp>,
+    /// Per grasp: contact share per part of the training object (summed over links).
+    contacts: Vec<Vec<(String, f64)>>,
+}
+
+/// Which of a training object's grasps come first: from the training object's category, the
+/// instruction's parts on it (`None`: no preference). Grasps whose synthesised contacts are
+/// on the target and off the avoid parts ([`odg_infer::instruction::contact_tier`]) come
+/// first, then the rest, each tier in the seed's order.
+pub type PartPreference<'a> = &'a dyn Fn(&str) -> Option<InstructedParts>;
+
+/// Contact share per part, summed over the links of one shard row.
+fn contacts_by_part(parts: &[String], shares: &[f64]) -> Vec<(String, f64)> {
+    let mut by: BTreeMap<&str, f64> = BTreeMap::new();
+    for (p, s) in parts.iter().zip(shares) {
+        *by.entry(p.as_str()).or_default() += s;
+    }
+    by.into_iter().map(|(p, s)| (p.to_string(), s)).collect()
 }
 
 /// The retrieval baseline over a synthesis folder's training objects.
@@ -86,7 +104,8 @@ impl RetrievalSource {
             .filter(|p| p.extension().is_some_and(|e| e == "parquet"))
             .collect();
         paths.sort();
-        let mut by_object: BTreeMap<String, (String, Vec<ParsedGrasp>)> = BTreeMap::new();
+        type Grasps = (String, Vec<ParsedGrasp>, Vec<Vec<(String, f64)>>);
+        let mut by_object: BTreeMap<String, Grasps> = BTreeMap::new();
         for path in &paths {
             let rows = odg_synth::shard::read_parquet(path)
                 .map_err(|e| BaselineError::msg(e.to_string()))?;
@@ -106,11 +125,13 @@ impl RetrievalSource {
                     pregrasp: Some(action(&r.pregrasp)?),
                     squeeze: Some(action(&r.squeeze)?),
                 };
-                by_object
+                let entry = by_object
                     .entry(r.object_id.clone())
-                    .or_insert_with(|| (r.category.clone(), Vec::new()))
-                    .1
-                    .push(parsed);
+                    .or_insert_with(|| (r.category.clone(), Vec::new(), Vec::new()));
+                entry.1.push(parsed);
+                entry
+                    .2
+                    .push(contacts_by_part(&r.contact_parts, &r.contact_shares));
             }
         }
         if by_object.is_empty() {
@@ -121,7 +142,7 @@ impl RetrievalSource {
         }
         let training: Vec<TrainingObject> = by_object
             .into_iter()
-            .map(|(id, (category, grasps))| {
+            .map(|(id, (category, grasps, contacts))| {
                 let info = pool
                     .info(&id)
                     .map_err(|e| BaselineError::msg(format!("object {id}: {e}")))?;
@@ -132,6 +153,7 @@ impl RetrievalSource {
                     id,
                     category,
                     grasps,
+                    contacts,
                 })
             })
             .collect::<Result<_>>()?;
@@ -261,19 +283,31 @@ fn log_ratio_distance(a: &[Real; 3], b: &[Real; 3]) -> Real {
 impl RetrievalSource {
     /// Round-robin over `nearest` (training indices, distance, and the transform from the
     /// training object's frame to the target's), `n` grasps, seed-driven order within each.
+    /// With `prefer`, each object's grasps are ordered by their contact tier first.
     fn round_robin(
         &self,
         nearest: &[(usize, Real, Iso3)],
         target_diagonal_m: Real,
         n: usize,
         seed: u64,
+        prefer: Option<PartPreference<'_>>,
     ) -> std::result::Result<Vec<Retrieved>, String> {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut queues: Vec<(usize, Real, Iso3, Vec<usize>)> = nearest
             .iter()
             .map(|&(i, d, t)| {
-                let mut order: Vec<usize> = (0..self.training[i].grasps.len()).collect();
+                let object = &self.training[i];
+                let mut order: Vec<usize> = (0..object.grasps.len()).collect();
                 order.shuffle(&mut rng);
+                if let Some(parts) = prefer.and_then(|f| f(&object.category)) {
+                    // Stable: the seed's order within each tier.
+                    order.sort_by_key(|&g| {
+                        contact_tier(
+                            object.contacts[g].iter().map(|(p, s)| (p.as_str(), *s)),
+                            &parts,
+                        )
+                    });
+                }
                 (i, d, t, order)
             })
             .collect();
@@ -313,6 +347,7 @@ impl RetrievalSource {
         object_id: &str,
         n: usize,
         seed: u64,
+        prefer: Option<PartPreference<'_>>,
     ) -> std::result::Result<Vec<Retrieved>, String> {
         let nearest: Vec<(usize, Real, Iso3)> = self
             .nearest_indices(object_id)
@@ -325,7 +360,7 @@ impl RetrievalSource {
             .info(object_id)
             .map_err(|e| e.to_string())?
             .max_diagonal_m;
-        self.round_robin(&nearest, diagonal, n, seed)
+        self.round_robin(&nearest, diagonal, n, seed, prefer)
     }
 
     /// `n` grasps for an object given as a cloud in any frame (a user's mesh, metres): the
@@ -340,6 +375,7 @@ impl RetrievalSource {
         category: Option<&str>,
         n: usize,
         seed: u64,
+        prefer: Option<PartPreference<'_>>,
     ) -> std::result::Result<Vec<Retrieved>, String> {
         if cloud.is_empty() {
             return Err("an empty cloud".into());
@@ -376,8 +412,21 @@ impl RetrievalSource {
         }
         aligned.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
         aligned.truncate(NEAREST_OBJECTS);
-        self.round_robin(&aligned, target_diagonal, n, seed)
+        self.round_robin(&aligned, target_diagonal, n, seed, prefer)
     }
+}
+
+/// The 512-point farthest-point cloud of a mesh (seed 0), as the training objects' clouds are
+/// sampled: the input of [`RetrievalSource::retrieve_for_cloud`] for a user's mesh.
+pub fn mesh_cloud(mesh: &odg_core::Mesh) -> std::result::Result<Vec<Point3>, String> {
+    let samples =
+        odg_geom::sample::sample_surface(mesh, SPREAD_POINTS * 8, 0).map_err(|e| e.to_string())?;
+    Ok(
+        odg_geom::sample::farthest_point_sampling(&samples.points, SPREAD_POINTS, 0)
+            .into_iter()
+            .map(|i| samples.points[i].into())
+            .collect(),
+    )
 }
 
 /// The largest distance between two points of the cloud's bounding box (m).
@@ -426,7 +475,7 @@ impl GraspSource for RetrievalSource {
         seed: u64,
     ) -> std::result::Result<Vec<ParsedGrasp>, String> {
         Ok(self
-            .retrieve_for_pool_object(&sample.object_id, n, seed)
+            .retrieve_for_pool_object(&sample.object_id, n, seed, None)
             .map_err(|e| format!("{}: {e}", sample.object_id))?
             .into_iter()
             .map(|r| r.grasp)
@@ -460,6 +509,17 @@ mod tests {
 
     /// Three grasps on `id`, their x translation marking the object (`mark`) and the grasp.
     fn write_grasps(dir: &Path, pool: &ObjectPool, id: &str, mark: f64) {
+        write_grasps_touching(dir, pool, id, mark, &[&[], &[], &[]]);
+    }
+
+    /// As [`write_grasps`], grasp `i` touching the parts `contacts[i]` (part, share).
+    fn write_grasps_touching(
+        dir: &Path,
+        pool: &ObjectPool,
+        id: &str,
+        mark: f64,
+        contacts: &[&[(&str, f64)]; 3],
+    ) {
         let info = pool.info(id).unwrap();
         let records: Vec<GraspRecord> = (0..3)
             .map(|i| {
@@ -484,9 +544,15 @@ mod tests {
                     energy_self_penetration_m: 0.0,
                     energy_joint_limits_rad: 0.0,
                     penetration_depth_m: 0.0,
-                    contact_links: vec![],
-                    contact_parts: vec![],
-                    contact_shares: vec![],
+                    contact_links: contacts[i as usize]
+                        .iter()
+                        .map(|_| "rh_ffdistal".to_string())
+                        .collect(),
+                    contact_parts: contacts[i as usize]
+                        .iter()
+                        .map(|(p, _)| p.to_string())
+                        .collect(),
+                    contact_shares: contacts[i as usize].iter().map(|(_, s)| *s).collect(),
                     sim_paper_success: true,
                     sim_paper_displacement_m: 0.0,
                     sim_six_success: true,
@@ -523,6 +589,56 @@ mod tests {
             .filter(|i| i.split == split)
             .map(|i| i.id.clone())
             .collect()
+    }
+
+    #[test]
+    fn a_part_preference_puts_the_grasps_on_the_instructed_part_first() {
+        use odg_objects::split::Split;
+        let pool = ObjectPool::builtin();
+        let dir = tempfile::tempdir().unwrap();
+        let train = ids_of(&pool, "mug", Split::Train);
+        let test = ids_of(&pool, "mug", Split::Test);
+        // Grasp 0 on the body, grasp 1 on the handle, grasp 2 half and half.
+        write_grasps_touching(
+            dir.path(),
+            &pool,
+            &train[0],
+            0.0,
+            &[
+                &[("body", 0.9)],
+                &[("handle", 0.6), ("handle", 0.3)],
+                &[("handle", 0.5), ("body", 0.5)],
+            ],
+        );
+        std::fs::write(dir.path().join("run.json"), "{}").unwrap();
+        odg_synth::manifest::seal(dir.path()).unwrap();
+        let mut source = RetrievalSource::try_new(dir.path(), false).unwrap();
+        let index = |r: &Retrieved| (r.grasp.grasp.translation_m[0] * 1000.0).round() as usize;
+        let handle = |category: &str| {
+            (category == "mug").then(|| InstructedParts {
+                category: "mug".into(),
+                target: vec!["handle".into()],
+                avoid: vec![],
+                scores: vec![],
+            })
+        };
+        for seed in 0..4 {
+            let got = source
+                .retrieve_for_pool_object(&test[0], 3, seed, Some(&handle))
+                .unwrap();
+            assert_eq!(index(&got[0]), 1, "seed {seed}: the handle grasp first");
+            let mut rest: Vec<usize> = got[1..].iter().map(index).collect();
+            rest.sort();
+            assert_eq!(rest, vec![0, 2]);
+        }
+        // Without a preference, the seed alone orders them: some seed puts another first.
+        assert!((0..8).any(|seed| {
+            index(
+                &source
+                    .retrieve_for_pool_object(&test[0], 1, seed, None)
+                    .unwrap()[0],
+            ) != 1
+        }));
     }
 
     #[test]
@@ -620,7 +736,7 @@ mod tests {
             .map(|p| user_from_pool * p)
             .collect();
         // No category given: every training object is a candidate.
-        let got = source.retrieve_for_cloud(&moved, None, 3, 0).unwrap();
+        let got = source.retrieve_for_cloud(&moved, None, 3, 0, None).unwrap();
         assert_eq!(got.len(), 3);
         assert_eq!(got[0].object_id, train[1], "its own grasps come first");
         assert!(got[0].distance < 1e-3, "distance {}", got[0].distance);
@@ -642,6 +758,6 @@ mod tests {
             .fold(Real::INFINITY, Real::min);
         assert!(best < 2e-3, "off by {best}");
         // An empty cloud is an error, not a panic.
-        assert!(source.retrieve_for_cloud(&[], None, 3, 0).is_err());
+        assert!(source.retrieve_for_cloud(&[], None, 3, 0, None).is_err());
     }
 }

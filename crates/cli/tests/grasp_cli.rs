@@ -451,6 +451,54 @@ fn validated_grasps_all_pass_and_say_so() {
     assert!(String::from_utf8_lossy(&r.stderr).contains("needs --validate"));
 }
 
+/// A mesh file with a parts sidecar (`objects export`, `objects import --out-dir`) brings its
+/// category and part table: the instruction is matched to its parts and the file says which;
+/// the same geometry without the sidecar has no part table.
+#[test]
+fn a_labelled_mesh_file_names_the_instructions_parts() {
+    let d = tempfile::tempdir().expect("tempdir");
+    let mesh = d.path().join("mug.obj");
+    let exported = bin()
+        .args(["objects", "export", "mug/003", "--out"])
+        .arg(&mesh)
+        .output()
+        .expect("runs");
+    assert!(exported.status.success());
+    let run = |mesh: &Path, out: &Path| {
+        let r = grasp(&[
+            "--object",
+            mesh.to_str().expect("utf8"),
+            "--instruction",
+            "pour some water out of the mug",
+            "-n",
+            "2",
+            "--png-px",
+            "0",
+            "--out",
+            out.to_str().expect("utf8"),
+        ]);
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        let file: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("grasps.json")).expect("file"))
+                .expect("json");
+        (String::from_utf8_lossy(&r.stdout).into_owned(), file)
+    };
+    let (stdout, file) = run(&mesh, &d.path().join("labelled"));
+    assert!(
+        stdout.contains("instruction's parts on a mug: hold handle"),
+        "{stdout}"
+    );
+    assert_eq!(
+        file["generation"]["target_parts"],
+        serde_json::json!(["handle"])
+    );
+    let bare = d.path().join("bare.obj");
+    std::fs::copy(&mesh, &bare).expect("copy");
+    let (stdout, file) = run(&bare, &d.path().join("bare"));
+    assert!(!stdout.contains("instruction's parts"), "{stdout}");
+    assert!(file["generation"].get("target_parts").is_none());
+}
+
 /// `--retrieval K --validate`: candidates copied from the nearest training objects' synthesised
 /// grasps (the committed data/opendex-scale) are validated beside the model's; each returned
 /// grasp names its source, and the ones that pass are training grasps of the same category.

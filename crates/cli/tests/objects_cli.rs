@@ -326,6 +326,155 @@ fn import_gives_same_stem_files_distinct_ids_and_never_overwrites_what_it_did_no
     assert_eq!(v[0]["category"], "frying_pan");
 }
 
+fn centroids(mesh: &odg_core::Mesh) -> Vec<[f64; 3]> {
+    mesh.faces
+        .iter()
+        .map(|f| {
+            let mut c = [0.0; 3];
+            for &v in f {
+                for k in 0..3 {
+                    c[k] += mesh.vertices[v as usize][k] / 3.0;
+                }
+            }
+            c
+        })
+        .collect()
+}
+
+#[test]
+fn import_takes_part_labels_from_a_labelled_cloud_in_millimetres() {
+    let dir = scratch("labelled-cloud");
+    let obj = dir.join("mug.obj");
+    run_ok(&[
+        "objects",
+        "export",
+        "mug/003",
+        "--out",
+        obj.to_str().unwrap(),
+    ]);
+    let loaded = odg_geom::io::load_mesh_with_parts(&obj).unwrap();
+    let truth = loaded.parts.unwrap();
+    let mesh = loaded.mesh;
+    // A scan in millimetres: the geometry alone as PLY, and a labelled cloud of the face
+    // centroids whose `segmentation` is 10 + the part index.
+    let mm = odg_core::Mesh {
+        vertices: mesh
+            .vertices
+            .iter()
+            .map(|v| v.map(|c| c * 1000.0))
+            .collect(),
+        faces: mesh.faces.clone(),
+    };
+    let scan = dir.join("scan.ply");
+    odg_geom::save_mesh(&scan, &mm).unwrap();
+    let write_cloud = |path: &PathBuf, offset_mm: f64| {
+        let mut text = format!(
+            "ply\nformat ascii 1.0\nelement vertex {}\nproperty double x\nproperty double y\nproperty double z\nproperty int segmentation\nend_header\n",
+            mesh.faces.len()
+        );
+        for (c, p) in centroids(&mm).iter().zip(&truth.face_part) {
+            text.push_str(&format!(
+                "{} {} {} {}\n",
+                c[0] + offset_mm,
+                c[1],
+                c[2],
+                10 + p
+            ));
+        }
+        std::fs::write(path, text).unwrap();
+    };
+    let cloud = dir.join("scan_labels.ply");
+    write_cloud(&cloud, 0.0);
+    let manifest = dir.join("labels.json");
+    std::fs::write(
+        &manifest,
+        format!(
+            r#"{{"property": "segmentation", "parts": [{{"label": 10, "name": "{}"}}, {{"label": 11, "name": "{}"}}]}}"#,
+            truth.names[0], truth.names[1]
+        ),
+    )
+    .unwrap();
+    let out = dir.join("imported");
+    let import = |cloud: &PathBuf| {
+        bin()
+            .args(["objects", "import", "--mesh"])
+            .arg(&scan)
+            .args([
+                "--units",
+                "mm",
+                "--category",
+                "mug",
+                "--keep-frame",
+                "--id",
+                "scan",
+            ])
+            .arg("--labels-cloud")
+            .arg(cloud)
+            .arg("--label-parts")
+            .arg(&manifest)
+            .arg("--replace")
+            .arg("--out-dir")
+            .arg(&out)
+            .output()
+            .expect("runs")
+    };
+    let o = import(&cloud);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let side: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("scan.obj.parts.json")).unwrap())
+            .unwrap();
+    let names: Vec<&str> = side["parts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        names,
+        truth.names.iter().map(String::as_str).collect::<Vec<_>>()
+    );
+    let handle = side["parts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["name"] == "handle")
+        .unwrap();
+    assert_eq!(
+        handle["role"], "use",
+        "the mug's handle role, from the category"
+    );
+    // Each imported face (metres, re-meshed or not) carries the label of the original face
+    // nearest to it.
+    let imported = odg_geom::load_mesh(&out.join("scan.obj")).unwrap();
+    let labels: Vec<u16> = side["face_parts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_u64().unwrap() as u16)
+        .collect();
+    // (Nearest by the geometry crate's index, itself checked against brute force.)
+    let original = odg_geom::nearest::PointGrid::new(&centroids(&mesh)).unwrap();
+    let agree = centroids(&imported)
+        .iter()
+        .zip(&labels)
+        .filter(|(c, l)| truth.face_part[original.nearest(c).0] == **l)
+        .count();
+    assert!(
+        agree as f64 >= 0.95 * labels.len() as f64,
+        "{agree} of {} faces agree",
+        labels.len()
+    );
+    // A cloud in another frame (1 m off) is refused, saying why.
+    let shifted = dir.join("shifted.ply");
+    write_cloud(&shifted, 1000.0);
+    let o = import(&shifted);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("frame and units"),
+        "{err}"
+    );
+}
+
 #[test]
 fn sheet_writes_a_picture_per_category_and_a_table() {
     let dir = scratch("sheet");

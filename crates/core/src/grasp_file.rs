@@ -138,6 +138,13 @@ pub struct Generation {
     /// `dropped`, `sim-error`).
     #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
     pub failed_checks: std::collections::BTreeMap<String, usize>,
+    /// The parts the instruction asks the hand to hold (empty: any part), matched on the
+    /// object's category; absent when the category is unknown.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target_parts: Option<Vec<String>>,
+    /// The category's parts to keep the hand off.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub avoid_parts: Option<Vec<String>>,
 }
 
 /// A parsed grasp with its optional pregrasp and squeeze.

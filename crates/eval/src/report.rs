@@ -396,44 +396,69 @@ pub fn latex_all(rows: &[MethodRow]) -> String {
     )
 }
 
-/// Success by grasp source (`model`, `retrieval`; `+refine` and the object id dropped) over a
-/// result folder's grasps that record one (methods that mix sources: `eval --method ours
-/// --validate N --retrieval K`): (source, grasps, paper-protocol %, six-direction %).
+/// The kind of a grasp source string: `model` or `retrieval`, without the training object
+/// (`retrieval:mug/001`) or the refinement mark (`+refine`).
+pub fn source_kind(source: &str) -> &str {
+    source.split(['+', ':']).next().unwrap_or(source)
+}
+
+/// One row of [`by_source`].
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SourceRow {
+    /// [`source_kind`] of the grasps.
+    pub source: String,
+    pub grasps: usize,
+    /// Paper-protocol success, %.
+    pub sr_percent: f64,
+    /// Six-direction success, %.
+    pub sr_six_dir_percent: f64,
+    /// Functional alignment, % of the grasps (as the table's: a grasp without metrics is not
+    /// aligned).
+    pub alignment_percent: f64,
+}
+
+/// Success and alignment by grasp source ([`source_kind`]) over a result folder's grasps that
+/// record one (methods that mix sources: `eval --method ours --validate N --retrieval K`).
 /// Empty when no grasp records a source.
-pub fn by_source(dir: &Path) -> Result<Vec<(String, usize, f64, f64)>> {
+pub fn by_source(dir: &Path) -> Result<Vec<SourceRow>> {
     let records = read_results(&dir.join("results.jsonl"))?;
-    let mut counts: std::collections::BTreeMap<String, (usize, usize, usize)> = Default::default();
+    let mut counts: std::collections::BTreeMap<String, [usize; 4]> = Default::default();
     for g in records.iter().flat_map(|r| &r.grasps) {
         let Some(source) = &g.source else { continue };
-        let key = source
-            .split(['+', ':'])
-            .next()
-            .unwrap_or(source)
-            .to_string();
-        let c = counts.entry(key).or_default();
-        c.0 += 1;
-        c.1 += usize::from(g.paper_success);
-        c.2 += usize::from(g.six_dir_success);
+        let c = counts.entry(source_kind(source).to_string()).or_default();
+        c[0] += 1;
+        c[1] += usize::from(g.paper_success);
+        c[2] += usize::from(g.six_dir_success);
+        c[3] += usize::from(g.geometry.as_ref().is_some_and(|m| m.aligned));
     }
     Ok(counts
         .into_iter()
-        .map(|(k, (n, paper, six))| {
+        .map(|(source, [n, paper, six, aligned])| {
             let pct = |x: usize| 100.0 * x as f64 / n as f64;
-            (k, n, pct(paper), pct(six))
+            SourceRow {
+                source,
+                grasps: n,
+                sr_percent: pct(paper),
+                sr_six_dir_percent: pct(six),
+                alignment_percent: pct(aligned),
+            }
         })
         .collect())
 }
 
 /// [`by_source`] as a Markdown table (empty text when there is nothing to show).
-pub fn markdown_by_source(rows: &[(String, usize, f64, f64)]) -> String {
+pub fn markdown_by_source(rows: &[SourceRow]) -> String {
     if rows.is_empty() {
         return String::new();
     }
     let mut out = String::from(
-        "## Grasps by source\n\n| source | grasps | SR % (paper) | SR6 % |\n|---|---|---|---|\n",
+        "## Grasps by source\n\n| source | grasps | SR % (paper) | SR6 % | alignment % |\n|---|---|---|---|---|\n",
     );
-    for (k, n, paper, six) in rows {
-        out.push_str(&format!("| {k} | {n} | {paper:.1} | {six:.1} |\n"));
+    for r in rows {
+        out.push_str(&format!(
+            "| {} | {} | {:.1} | {:.1} | {:.1} |\n",
+            r.source, r.grasps, r.sr_percent, r.sr_six_dir_percent, r.alignment_percent
+        ));
     }
     out
 }
@@ -511,7 +536,8 @@ mod tests {
     fn grasps_are_counted_by_source_without_refine_or_object() {
         let with = |source: Option<&str>, success: bool, six: bool| GraspRecord {
             source: source.map(String::from),
-            ..grasp(success, 1.0, six, true, 0.0)
+            // Aligned exactly when it holds (paper protocol), to tell the columns apart.
+            ..grasp(success, 1.0, six, success, 0.0)
         };
         let a = record(
             "a",
@@ -527,15 +553,27 @@ mod tests {
         let line = serde_json::to_string(&a).expect("serialises");
         std::fs::write(dir.path().join("results.jsonl"), format!("{line}\n")).expect("write");
         let rows = by_source(dir.path()).expect("reads");
+        let row = |source: &str, grasps, sr, six, align| SourceRow {
+            source: source.into(),
+            grasps,
+            sr_percent: sr,
+            sr_six_dir_percent: six,
+            alignment_percent: align,
+        };
         assert_eq!(
             rows,
             vec![
-                ("model".to_string(), 1, 100.0, 0.0),
-                ("retrieval".to_string(), 2, 50.0, 50.0)
+                row("model", 1, 100.0, 0.0, 100.0),
+                row("retrieval", 2, 50.0, 50.0, 50.0)
             ]
         );
         let md = markdown_by_source(&rows);
-        assert!(md.contains("| retrieval | 2 | 50.0 | 50.0 |"), "{md}");
+        assert!(
+            md.contains("| retrieval | 2 | 50.0 | 50.0 | 50.0 |"),
+            "{md}"
+        );
+        assert_eq!(source_kind("retrieval:mug/001+refine"), "retrieval");
+        assert_eq!(source_kind("model"), "model");
         assert!(markdown_by_source(&[]).is_empty());
     }
 

@@ -25,6 +25,7 @@ pub mod error;
 pub mod hull;
 pub mod io;
 pub mod metrics;
+pub mod nearest;
 pub mod parts;
 pub mod primitives;
 pub mod sample;

@@ -73,8 +73,10 @@ impl ObjectInput {
     }
 
     /// A mesh file (OBJ, PLY, STL, glTF; metres, object frame), `n` surface points by
-    /// area-weighted sampling + farthest-point sampling, uniform grey (a mesh file has no part
-    /// colours).
+    /// area-weighted sampling + farthest-point sampling. Uniform grey, one part, unless the
+    /// file has a parts sidecar (`<file>.parts.json`, as `objects import --out-dir` and
+    /// `objects export` write it): then its part labels, and points in their part's colour as
+    /// the pool's are.
     pub fn from_mesh_file(path: &Path, n: usize) -> Result<ObjectInput> {
         let mesh = odg_geom::io::load_mesh(path).map_err(|e| InferError::Mesh {
             path: path.into(),
@@ -101,26 +103,57 @@ impl ObjectInput {
                 path: path.into(),
                 reason: e.to_string(),
             })?;
+        let sidecar = odg_objects::export::read_sidecar(path, mesh.faces.len()).map_err(|e| {
+            InferError::Mesh {
+                path: path.into(),
+                reason: e.to_string(),
+            }
+        })?;
         let grey = 0.6f32;
+        let colour_of_face = |face: u32| -> [f32; 3] {
+            match &sidecar {
+                Some(r) => {
+                    let c = r.parts[r.face_parts[face as usize] as usize].colour_rgb;
+                    c.map(|v| v as f32 / 255.0)
+                }
+                None => [grey; 3],
+            }
+        };
         let points: Vec<[f32; 6]> =
             odg_geom::sample::farthest_point_sampling(&samples.points, n, 0)
                 .into_iter()
                 .map(|i| {
                     let p = samples.points[i];
-                    [p.x as f32, p.y as f32, p.z as f32, grey, grey, grey]
+                    let c = colour_of_face(samples.faces[i]);
+                    [p.x as f32, p.y as f32, p.z as f32, c[0], c[1], c[2]]
                 })
                 .collect();
         check_points(&what, &points)?;
+        let (face_parts, part_names, face_colours) = match sidecar {
+            Some(r) => (
+                r.face_parts.clone(),
+                r.parts.iter().map(|p| p.name.clone()).collect(),
+                r.face_parts
+                    .iter()
+                    .map(|&f| r.parts[f as usize].colour_rgb)
+                    .collect(),
+            ),
+            None => (
+                Vec::new(),
+                Vec::new(),
+                vec![[153, 153, 153]; mesh.faces.len()],
+            ),
+        };
         Ok(ObjectInput {
             id: path
                 .file_stem()
                 .map(|s| s.to_string_lossy().into_owned())
                 .unwrap_or_else(|| "mesh".into()),
-            face_colours: vec![[153, 153, 153]; mesh.faces.len()],
+            face_colours,
             mesh,
             points,
-            face_parts: Vec::new(),
-            part_names: Vec::new(),
+            face_parts,
+            part_names,
         })
     }
 }

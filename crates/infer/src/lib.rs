@@ -17,7 +17,9 @@
 
 pub mod generate;
 pub mod input;
+pub mod instruction;
 pub mod output;
+pub mod rank;
 pub mod refine;
 
 pub use generate::{Generated, Generator, StageTimes, sampling_matmul_flops};

@@ -6,7 +6,7 @@
 use crate::asset::ObjectAsset;
 use crate::error::ObjectsError;
 use crate::part::PartInfo;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// The sidecar written beside an exported mesh.
@@ -28,6 +28,66 @@ pub struct PartsSidecar<'a> {
     pub size_class: Option<crate::size_class::SizeClass>,
     /// Split.
     pub split: Option<crate::split::Split>,
+}
+
+/// A sidecar as read back ([`read_sidecar`]): what a labelled mesh file's parts are.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PartsRecord {
+    pub id: String,
+    pub category: String,
+    pub canonical_frame: String,
+    pub units: String,
+    pub parts: Vec<PartInfo>,
+    pub face_parts: Vec<u16>,
+    pub size_class: Option<crate::size_class::SizeClass>,
+    pub split: Option<crate::split::Split>,
+}
+
+/// Reads the sidecar of `mesh_path` when there is one (`None` otherwise) and checks it
+/// against the mesh's `num_faces`: one label per face, each naming one of its parts, metres.
+pub fn read_sidecar(
+    mesh_path: &Path,
+    num_faces: usize,
+) -> Result<Option<PartsRecord>, ObjectsError> {
+    let side = sidecar_path(mesh_path);
+    if !side.exists() {
+        return Ok(None);
+    }
+    let bad = |reason: String| ObjectsError::Manifest {
+        path: side.clone(),
+        reason,
+    };
+    let text = std::fs::read_to_string(&side).map_err(|source| ObjectsError::Io {
+        path: side.clone(),
+        source,
+    })?;
+    let record: PartsRecord = serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?;
+    if record.units != "metres" {
+        return Err(bad(format!(
+            "units {:?}; expected \"metres\"",
+            record.units
+        )));
+    }
+    if record.face_parts.len() != num_faces {
+        return Err(bad(format!(
+            "{} face labels for the {num_faces} faces of {}; the sidecar belongs to another mesh",
+            record.face_parts.len(),
+            mesh_path.display()
+        )));
+    }
+    if let Some((face, p)) = record
+        .face_parts
+        .iter()
+        .enumerate()
+        .find(|(_, p)| **p as usize >= record.parts.len())
+    {
+        return Err(bad(format!(
+            "face {face} has part {p}, but there are {} parts",
+            record.parts.len()
+        )));
+    }
+    Ok(Some(record))
 }
 
 /// Where the sidecar of `mesh_path` goes (`x.obj` → `x.obj.parts.json`).
@@ -89,4 +149,35 @@ pub fn write_asset(asset: &ObjectAsset, path: &Path) -> Result<PathBuf, ObjectsE
         source,
     })?;
     Ok(side)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_written_sidecar_reads_back_and_a_foreign_mesh_is_refused() {
+        let asset = crate::ObjectPool::builtin().asset("mug/000").unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("mug.obj");
+        write_asset(&asset, &path).unwrap();
+        let back = read_sidecar(&path, asset.mesh.faces.len())
+            .unwrap()
+            .unwrap();
+        assert_eq!(back.parts, asset.parts);
+        assert_eq!(back.face_parts, asset.face_parts);
+        assert_eq!(back.category, "mug");
+        let e = read_sidecar(&path, asset.mesh.faces.len() + 1)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("mug.obj.parts.json") && e.contains("another mesh"),
+            "{e}"
+        );
+        assert!(
+            read_sidecar(&dir.path().join("none.obj"), 3)
+                .unwrap()
+                .is_none()
+        );
+    }
 }

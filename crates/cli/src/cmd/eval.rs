@@ -177,6 +177,10 @@ struct InferSource {
     /// The sources of the last `generate`'s grasps (with --retrieval).
     last_sources: Vec<String>,
     cached: Option<CachedObject>,
+    /// Matches each sample's instruction to its category's parts (retrieval preference and
+    /// ranking, as `grasp` does; never the sample's ground-truth target).
+    resolver: odg_infer::instruction::PartResolver,
+    pool: odg_objects::ObjectPool,
 }
 
 /// The current object's model input, views, and (for --refine / --validate) its checker.
@@ -252,8 +256,15 @@ impl GraspSource for InferSource {
             .map_err(|e| e.to_string())?;
         let mut actions = generated.actions;
         let mut sources = vec!["model".to_string(); actions.len()];
+        let resolve = |category: &str| -> Option<odg_infer::instruction::InstructedParts> {
+            let info = self.pool.category(category).ok()?;
+            self.resolver.resolve(&sample.instruction, info).ok()
+        };
+        let instructed = resolve(&sample.category);
         if let Some((retrieval, k)) = self.retrieval.as_mut() {
-            for r in retrieval.retrieve_for_pool_object(&sample.object_id, *k, seed)? {
+            for r in
+                retrieval.retrieve_for_pool_object(&sample.object_id, *k, seed, Some(&resolve))?
+            {
                 actions.push(r.grasp.grasp);
                 sources.push(format!("retrieval:{}", r.object_id));
             }
@@ -288,31 +299,15 @@ impl GraspSource for InferSource {
                 .collect());
         };
         let checked = checker.validate(&actions).map_err(|e| e.to_string())?;
-        let mut checked: Vec<(odg_infer::refine::Checked, String)> =
-            checked.into_iter().zip(sources).collect();
-        // Passes first (smallest displacement first), then failures by how far they got.
-        let stage = |v: odg_synth::pipeline::Verdict| {
-            use odg_synth::pipeline::Verdict::*;
-            match v {
-                Kept => 0,
-                Dropped => 1,
-                SimError => 2,
-                TooDeep => 3,
-                Energy => 4,
-            }
-        };
-        checked.sort_by(|(x, _), (y, _)| {
-            stage(x.verdict).cmp(&stage(y.verdict)).then(
-                x.paper_displacement_m
-                    .unwrap_or(f64::INFINITY)
-                    .total_cmp(&y.paper_displacement_m.unwrap_or(f64::INFINITY)),
-            )
-        });
-        checked.truncate(n);
-        self.last_sources = checked.iter().map(|(_, s)| s.clone()).collect();
-        Ok(checked
+        // Passes first, then failures by how far they got; on the instruction's parts first;
+        // then the smallest displacement (odg_infer::rank).
+        let mut order = odg_infer::rank::rank_checked(&checked, instructed.as_ref());
+        order.truncate(n);
+        self.last_sources = order.iter().map(|&i| sources[i].clone()).collect();
+        Ok(order
             .into_iter()
-            .map(|(k, _)| ParsedGrasp {
+            .map(|i| &checked[i])
+            .map(|k| ParsedGrasp {
                 // A checked grasp keeps the pregrasp and squeeze its checks simulated.
                 squeeze: k.squeeze.or_else(|| paper_squeeze(&k.action)),
                 pregrasp: k.pregrasp,
@@ -570,6 +565,10 @@ fn make_source(a: &RunArgs, squeeze: bool) -> Result<Box<dyn GraspSource>> {
                     },
                     last_sources: Vec::new(),
                     cached: None,
+                    resolver: odg_infer::instruction::PartResolver::load().context(
+                        "loading MiniLM to match instructions to parts (run bash scripts/setup)",
+                    )?,
+                    pool: odg_objects::ObjectPool::builtin(),
                 }));
             }
             let mut config = odg_baselines::affordance_optimization::AffOptConfig::default();

@@ -140,6 +140,76 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 .map_err(|e| anyhow::anyhow!("--category: {e}"))
         })
         .transpose()?;
+    // The instruction's parts on this object's category (a pool object's own, or --category):
+    // retrieval prefers training grasps on them, and ranking prefers passes that touch them.
+    let pool = odg_objects::ObjectPool::builtin();
+    // A mesh file with a parts sidecar (`objects import --out-dir`) brings its own part table.
+    let sidecar = if as_path.is_file() {
+        odg_objects::export::read_sidecar(&as_path, object.mesh.faces.len())?
+    } else {
+        None
+    };
+    let category = category.or_else(|| {
+        let c = sidecar.as_ref()?;
+        pool.category(&c.category)
+            .ok()
+            .map(|info| info.name.clone())
+    });
+    let object_category = match &category {
+        Some(c) => Some(c.clone()),
+        None if !as_path.is_file() => Some(pool.info(&object.id)?.category.clone()),
+        None => sidecar.as_ref().map(|s| s.category.clone()),
+    };
+    let resolver =
+        if object_category.is_some() || a.retrieval > 0 {
+            Some(odg_infer::instruction::PartResolver::load().context(
+                "loading MiniLM to match the instruction to parts (run bash scripts/setup)",
+            )?)
+        } else {
+            None
+        };
+    let instructed = match (&resolver, &object_category, &sidecar) {
+        // The object's own table (an imported labelled mesh); functional when a part is
+        // gripped for use.
+        (Some(r), Some(c), Some(side)) => Some(
+            r.resolve_parts(
+                &a.instruction,
+                c,
+                pool.category(c).map(|info| info.functionality).unwrap_or(
+                    if side
+                        .parts
+                        .iter()
+                        .any(|p| p.role == odg_objects::PartRole::Use)
+                    {
+                        odg_objects::Functionality::Functional
+                    } else {
+                        odg_objects::Functionality::NonFunctional
+                    },
+                ),
+                &side.parts,
+            ),
+        ),
+        (Some(r), Some(c), None) => Some(r.resolve(&a.instruction, pool.category(c)?)),
+        _ => None,
+    }
+    .transpose()
+    .context("matching the instruction to the object's parts")?;
+    if let Some(p) = &instructed {
+        println!(
+            "instruction's parts on a {}: hold {}; keep off {}",
+            p.category.replace('_', " "),
+            if p.target.is_empty() {
+                "any part".to_string()
+            } else {
+                p.target.join(", ")
+            },
+            if p.avoid.is_empty() {
+                "nothing".to_string()
+            } else {
+                p.avoid.join(", ")
+            }
+        );
+    }
     let started = Instant::now();
     let generated = generator
         .generate(&object, &views, &a.instruction, drawn, a.seed)
@@ -169,11 +239,23 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             .unwrap_or_else(|| odg_core::paths::repo_root().join("data/opendex-scale"));
         let mut retrieval = odg_baselines::retrieval::RetrievalSource::try_new(&data, false)
             .with_context(|| format!("--data {}", data.display()))?;
+        // Each training object's grasps on the instruction's parts (of its own category) first.
+        let prefer = |training_category: &str| {
+            let info = pool.category(training_category).ok()?;
+            resolver.as_ref()?.resolve(&a.instruction, info).ok()
+        };
         let retrieved = if as_path.is_file() {
-            let cloud = mesh_cloud(&object.mesh)?;
-            retrieval.retrieve_for_cloud(&cloud, category.as_deref(), a.retrieval, a.seed)
+            let cloud = odg_baselines::retrieval::mesh_cloud(&object.mesh)
+                .map_err(|e| anyhow::anyhow!("sampling the mesh for retrieval: {e}"))?;
+            retrieval.retrieve_for_cloud(
+                &cloud,
+                category.as_deref(),
+                a.retrieval,
+                a.seed,
+                Some(&prefer),
+            )
         } else {
-            retrieval.retrieve_for_pool_object(&object.id, a.retrieval, a.seed)
+            retrieval.retrieve_for_pool_object(&object.id, a.retrieval, a.seed, Some(&prefer))
         }
         .map_err(|e| anyhow::anyhow!("retrieving grasps from {}: {e}", data.display()))?;
         for r in retrieved {
@@ -242,11 +324,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         let seconds = t.elapsed().as_secs_f64();
         for (c, source) in checked.iter().zip(&sources) {
             // "model" or "retrieval", whatever the object and refinement.
-            let key = source
-                .split(['+', ':'])
-                .next()
-                .unwrap_or("model")
-                .to_string();
+            let key = odg_eval::report::source_kind(source).to_string();
             let entry = passed_by_source.entry(key).or_insert((0usize, 0usize));
             entry.0 += 1;
             entry.1 += usize::from(c.verdict == odg_synth::pipeline::Verdict::Kept);
@@ -257,23 +335,30 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 *failed.entry(c.verdict.as_str().to_string()).or_insert(0) += 1;
             }
         }
-        let mut passed: Vec<(&odg_infer::refine::Checked, &String)> = checked
-            .iter()
-            .zip(&sources)
-            .filter(|(c, _)| c.verdict == odg_synth::pipeline::Verdict::Kept)
-            .collect();
-        // Best first: the smallest displacement under gravity, then the shallowest.
-        passed.sort_by(|(x, _), (y, _)| {
-            let key = |c: &odg_infer::refine::Checked| {
-                (
-                    c.paper_displacement_m.unwrap_or(f64::INFINITY),
-                    c.penetration_depth_m.unwrap_or(f64::INFINITY),
-                )
-            };
-            key(x)
-                .partial_cmp(&key(y))
-                .unwrap_or(std::cmp::Ordering::Equal)
-        });
+        // Best first: on the instruction's parts (where this object has part labels), then the
+        // smallest displacement under gravity, then the shallowest (odg_infer::rank).
+        let labelled = instructed
+            .as_ref()
+            .filter(|_| !object.part_names.is_empty());
+        let passed: Vec<(&odg_infer::refine::Checked, &String)> =
+            odg_infer::rank::rank_checked(&checked, labelled)
+                .into_iter()
+                .map(|i| (&checked[i], &sources[i]))
+                .filter(|(c, _)| c.verdict == odg_synth::pipeline::Verdict::Kept)
+                .collect();
+        if let Some(parts) = labelled {
+            let on_target = passed
+                .iter()
+                .filter(|(c, _)| {
+                    odg_infer::rank::tier_of(c, parts)
+                        == odg_infer::instruction::ContactTier::Aligned
+                })
+                .count();
+            println!(
+                "{on_target} of {} passing grasps hold the instruction's parts",
+                passed.len()
+            );
+        }
         let num_passed = passed.len();
         chosen = passed
             .into_iter()
@@ -346,6 +431,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             candidates_passed: validation.as_ref().map(|v| v.1),
             validate_seconds: validation.as_ref().map(|v| v.2),
             failed_checks: validation.as_ref().map(|v| v.3.clone()).unwrap_or_default(),
+            target_parts: instructed.as_ref().map(|p| p.target.clone()),
+            avoid_parts: instructed.as_ref().map(|p| p.avoid.clone()),
         }),
         grasps,
         ..Default::default()
@@ -435,20 +522,6 @@ struct Chosen {
     check: Option<odg_core::grasp_file::GraspCheck>,
     /// `model`, `retrieval:<object>`, with `+refine` when refined.
     source: String,
-}
-
-/// The 512-point farthest-point cloud of a mesh (seed 0), as the retrieval baseline samples
-/// its training objects.
-fn mesh_cloud(mesh: &odg_core::Mesh) -> anyhow::Result<Vec<odg_core::math::Point3>> {
-    let n = odg_objects::variation::SPREAD_POINTS;
-    let samples = odg_geom::sample::sample_surface(mesh, n * 8, 0)
-        .map_err(|e| anyhow::anyhow!("sampling the mesh for retrieval: {e}"))?;
-    Ok(
-        odg_geom::sample::farthest_point_sampling(&samples.points, n, 0)
-            .into_iter()
-            .map(|i| samples.points[i].into())
-            .collect(),
-    )
 }
 
 impl Chosen {

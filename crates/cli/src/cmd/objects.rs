@@ -129,6 +129,16 @@ enum ObjectsCommand {
         /// grasps made on it, are in the file's frame (in metres after --units).
         #[arg(long, requires = "mesh")]
         keep_frame: bool,
+        /// With --mesh: a labelled point cloud (PLY, the mesh file's frame and units) whose
+        /// per-point label property gives the mesh its parts: each vertex takes its nearest
+        /// point's label. Needs --label-parts.
+        #[arg(long, requires_all = ["mesh", "label_parts"], value_name = "CLOUD.ply")]
+        labels_cloud: Option<PathBuf>,
+        /// With --labels-cloud: JSON {"property": NAME, "parts": [{"label": 1, "name":
+        /// "handle", "role": "use", "affords": [..]}, ..]} mapping label values to parts
+        /// (role and tasks default to the --category's part of that name; docs/OBJECTS.md).
+        #[arg(long, requires = "labels_cloud", value_name = "FILE")]
+        label_parts: Option<PathBuf>,
         /// Write each imported solid as `<dir>/<id>.obj` (+ `.parts.json` sidecar). An existing
         /// file there is refused unless --replace is given; a source file is never overwritten.
         #[arg(long)]
@@ -177,6 +187,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             units,
             id,
             keep_frame,
+            labels_cloud,
+            label_parts,
             out_dir,
             replace,
             json,
@@ -188,6 +200,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             &units,
             id,
             keep_frame,
+            labels_cloud.zip(label_parts),
             out_dir.map(|dir| (dir, replace)),
             json,
         ),
@@ -687,6 +700,7 @@ fn import(
     units: &str,
     id: Option<String>,
     keep_frame: bool,
+    cloud_labels: Option<(PathBuf, PathBuf)>,
     out_dir: Option<(PathBuf, bool)>,
     json: bool,
 ) -> anyhow::Result<()> {
@@ -707,6 +721,18 @@ fn import(
             other => bail!("--units {other:?} is not one of auto, m, cm, mm"),
         };
         let builtin = odg_objects::find_category(category);
+        let labelled = cloud_labels
+            .as_ref()
+            .map(|(cloud, parts)| -> anyhow::Result<_> {
+                let manifest =
+                    odg_objects::import::cloud_labels::read_label_manifest(parts, builtin.as_ref())
+                        .with_context(|| format!("--label-parts {}", parts.display()))?;
+                let labels =
+                    odg_objects::import::cloud_labels::read_labelled_cloud(cloud, &manifest)
+                        .with_context(|| format!("--labels-cloud {}", cloud.display()))?;
+                Ok((manifest.parts, labels))
+            })
+            .transpose()?;
         let target = ImportTarget {
             id: id.unwrap_or_else(|| import_id(&path)),
             category: builtin
@@ -716,7 +742,10 @@ fn import(
                 .map(|b| b.functionality)
                 .unwrap_or(Functionality::NonFunctional),
             exposure: builtin.map(|b| b.exposure).unwrap_or(Exposure::Seen),
-            parts: vec![],
+            parts: labelled
+                .as_ref()
+                .map(|(parts, _)| parts.clone())
+                .unwrap_or_default(),
             canonical_frame: if keep_frame {
                 "as in the file".into()
             } else {
@@ -729,8 +758,13 @@ fn import(
             keep_frame,
         };
         vec![
-            odg_objects::import::import_mesh_file(&path, &target, None, &cfg)
-                .with_context(|| format!("importing {}", path.display()))?,
+            odg_objects::import::import_mesh_file(
+                &path,
+                &target,
+                labelled.as_ref().map(|(_, labels)| labels),
+                &cfg,
+            )
+            .with_context(|| format!("importing {}", path.display()))?,
         ]
     } else {
         bail!("give one of --manifest, --omni6dpose or --mesh");

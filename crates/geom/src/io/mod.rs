@@ -20,7 +20,7 @@ mod ply;
 mod stl;
 
 pub use obj::{read_obj_str, write_obj};
-pub use ply::{PlyEncoding, write_ply};
+pub use ply::{PlyEncoding, PlyVertices, read_ply_vertices, write_ply};
 
 use crate::error::GeomError;
 use crate::parts::PartLabels;

@@ -84,6 +84,54 @@ struct Element {
 }
 
 pub(crate) fn read_ply(bytes: &[u8], path: &Path) -> Result<Mesh, GeomError> {
+    let parsed = parse_ply(bytes, path, &[])?;
+    finish_mesh(&path.display().to_string(), parsed.vertices, parsed.faces)
+}
+
+/// The vertices of a PLY file (a point cloud, or a mesh's vertices) with chosen per-vertex
+/// properties: `values[k][i]` is property `k` of vertex `i`, as a number.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlyVertices {
+    /// `x y z` of every vertex, in the file's units.
+    pub points: Vec<[f64; 3]>,
+    /// One column per requested property, in request order.
+    pub values: Vec<Vec<f64>>,
+}
+
+/// Reads the `vertex` element of a PLY file with the scalar `properties` asked for (e.g.
+/// `["red", "green", "blue", "segmentation"]`); faces, if any, are ignored. A missing property
+/// is refused naming the ones the file has; a non-finite coordinate names the vertex.
+pub fn read_ply_vertices(path: &Path, properties: &[&str]) -> Result<PlyVertices, GeomError> {
+    let bytes = std::fs::read(path).map_err(|source| GeomError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let parsed = parse_ply(&bytes, path, properties)?;
+    if let Some((i, v)) = parsed
+        .vertices
+        .iter()
+        .enumerate()
+        .find(|(_, v)| v.iter().any(|c| !c.is_finite()))
+    {
+        return Err(GeomError::Parse {
+            path: path.to_path_buf(),
+            location: format!("vertex {i}"),
+            reason: format!("coordinate {v:?} is not finite"),
+        });
+    }
+    Ok(PlyVertices {
+        points: parsed.vertices,
+        values: parsed.values,
+    })
+}
+
+struct ParsedPly {
+    vertices: Vec<[f64; 3]>,
+    faces: Vec<[i64; 3]>,
+    values: Vec<Vec<f64>>,
+}
+
+fn parse_ply(bytes: &[u8], path: &Path, wanted: &[&str]) -> Result<ParsedPly, GeomError> {
     let err = |location: String, reason: String| GeomError::Parse {
         path: path.to_path_buf(),
         location,
@@ -210,6 +258,34 @@ pub(crate) fn read_ply(bytes: &[u8], path: &Path) -> Result<Mesh, GeomError> {
                 })
         })
         .collect::<Result<_, _>>()?;
+    // Vertex property index of each wanted property.
+    let wanted_index: Vec<usize> = wanted
+        .iter()
+        .map(|want| {
+            let props = &elements[vertex_el].properties;
+            props
+                .iter()
+                .position(|p| matches!(p, Property::Scalar { name, .. } if name == want))
+                .ok_or_else(|| {
+                    let names: Vec<&str> = props
+                        .iter()
+                        .map(|p| match p {
+                            Property::Scalar { name, .. } | Property::List { name, .. } => {
+                                name.as_str()
+                            }
+                        })
+                        .collect();
+                    err(
+                        "header".into(),
+                        format!(
+                            "vertex element has no scalar `{want}` property; it has {}",
+                            names.join(", ")
+                        ),
+                    )
+                })
+        })
+        .collect::<Result<_, _>>()?;
+    let mut values: Vec<Vec<f64>> = vec![Vec::new(); wanted.len()];
 
     let mut vertices: Vec<[f64; 3]> = Vec::new();
     let mut faces: Vec<[i64; 3]> = Vec::new();
@@ -250,10 +326,15 @@ pub(crate) fn read_ply(bytes: &[u8], path: &Path) -> Result<Mesh, GeomError> {
                         match p {
                             Property::Scalar { .. } => {
                                 let x = next("a value", &el.name, row)?;
-                                if el.name == "vertex"
-                                    && let Some(k) = xyz_index.iter().position(|&q| q == pi)
-                                {
-                                    v[k] = x;
+                                if el.name == "vertex" {
+                                    if let Some(k) = xyz_index.iter().position(|&q| q == pi) {
+                                        v[k] = x;
+                                    }
+                                    for (k, _) in
+                                        wanted_index.iter().enumerate().filter(|(_, q)| **q == pi)
+                                    {
+                                        values[k].push(x);
+                                    }
                                 }
                             }
                             Property::List { .. } => {
@@ -295,10 +376,16 @@ pub(crate) fn read_ply(bytes: &[u8], path: &Path) -> Result<Mesh, GeomError> {
                         match p {
                             Property::Scalar { ty, .. } => {
                                 let s = take(&mut at, ty.size(), &el.name, row)?;
-                                if el.name == "vertex"
-                                    && let Some(k) = xyz_index.iter().position(|&q| q == pi)
-                                {
-                                    v[k] = ty.read_le(&bytes[s..]);
+                                if el.name == "vertex" {
+                                    let x = ty.read_le(&bytes[s..]);
+                                    if let Some(k) = xyz_index.iter().position(|&q| q == pi) {
+                                        v[k] = x;
+                                    }
+                                    for (k, _) in
+                                        wanted_index.iter().enumerate().filter(|(_, q)| **q == pi)
+                                    {
+                                        values[k].push(x);
+                                    }
                                 }
                             }
                             Property::List { count, item, .. } => {
@@ -321,7 +408,11 @@ pub(crate) fn read_ply(bytes: &[u8], path: &Path) -> Result<Mesh, GeomError> {
             }
         }
     }
-    finish_mesh(&path.display().to_string(), vertices, faces)
+    Ok(ParsedPly {
+        vertices,
+        faces,
+        values,
+    })
 }
 
 /// Writes `mesh` as PLY (`double` coordinates, `uchar`/`uint` face lists).
@@ -382,6 +473,55 @@ mod tests {
             let back = read_ply(&std::fs::read(&p).unwrap(), &p).unwrap();
             assert_eq!(back, m, "{enc:?}");
         }
+    }
+
+    #[test]
+    fn a_labelled_cloud_reads_its_colours_and_labels_in_both_encodings() {
+        let dir = tempfile::tempdir().unwrap();
+        let header = |format: &str| {
+            format!(
+                "ply\nformat {format} 1.0\ncomment a labelled scan\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\nproperty int segmentation\nend_header\n"
+            )
+        };
+        let ascii = dir.path().join("a.ply");
+        std::fs::write(
+            &ascii,
+            header("ascii") + "0 0 0 255 0 0 1\n0.1 0 0 0 255 0 2\n0 0.1 0 0 0 255 2\n",
+        )
+        .unwrap();
+        let binary = dir.path().join("b.ply");
+        let mut bytes = header("binary_little_endian").into_bytes();
+        for (xyz, rgb, label) in [
+            ([0.0f32, 0.0, 0.0], [255u8, 0, 0], 1i32),
+            ([0.1, 0.0, 0.0], [0, 255, 0], 2),
+            ([0.0, 0.1, 0.0], [0, 0, 255], 2),
+        ] {
+            for c in xyz {
+                bytes.extend(c.to_le_bytes());
+            }
+            bytes.extend(rgb);
+            bytes.extend(label.to_le_bytes());
+        }
+        std::fs::write(&binary, bytes).unwrap();
+        for path in [&ascii, &binary] {
+            let v = read_ply_vertices(path, &["segmentation", "red"]).unwrap();
+            assert_eq!(v.points.len(), 3);
+            assert!((v.points[1][0] - 0.1).abs() < 1e-6);
+            assert_eq!(v.values, vec![vec![1.0, 2.0, 2.0], vec![255.0, 0.0, 0.0]]);
+            let e = read_ply_vertices(path, &["label"]).unwrap_err().to_string();
+            assert!(
+                e.contains("no scalar `label` property") && e.contains("segmentation"),
+                "{e}"
+            );
+        }
+        let nan = dir.path().join("nan.ply");
+        std::fs::write(
+            &nan,
+            header("ascii") + "0 0 0 1 1 1 1\nnan 0 0 1 1 1 1\n0 0 0 1 1 1 1\n",
+        )
+        .unwrap();
+        let e = read_ply_vertices(&nan, &[]).unwrap_err().to_string();
+        assert!(e.contains("vertex 1") && e.contains("not finite"), "{e}");
     }
 
     #[test]

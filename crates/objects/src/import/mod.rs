@@ -14,6 +14,7 @@
 //!    consistently wound mesh is kept (flipped if inward); anything else is re-meshed into a
 //!    watertight solid ([`repair`]) or rejected with [`ObjectsError::Unrepairable`].
 
+pub mod cloud_labels;
 pub mod manifest;
 pub mod omni6dpose;
 pub mod repair;
@@ -116,7 +117,20 @@ pub enum GivenLabels {
     /// One part index per vertex; a face takes the majority of its corners (ties: the lowest
     /// part index).
     PerVertex(Vec<u16>),
+    /// A labelled point cloud beside the mesh (a scan's per-point segmentation), in the mesh
+    /// file's frame and units: each vertex takes the label of its nearest point, then each
+    /// face the majority of its corners as for [`GivenLabels::PerVertex`].
+    PerPoint {
+        /// Point coordinates, file units.
+        points: Vec<[f64; 3]>,
+        /// Part index per point.
+        labels: Vec<u16>,
+    },
 }
+
+/// A labelled cloud farther from the mesh than this share of the mesh's bounding diagonal
+/// (median over the vertices) is refused: it is in another frame or unit.
+pub const MAX_CLOUD_OFFSET_SHARE: Real = 0.05;
 
 /// The single part of an unlabelled import.
 pub fn whole_object_part() -> PartInfo {
@@ -219,6 +233,45 @@ fn up_rotation(
 }
 
 /// Labels per face from the given labels (checked against the mesh and the part count).
+/// Each mesh vertex's label: its nearest labelled point's (module docs of
+/// [`GivenLabels::PerPoint`]); refused when the cloud does not lie on the mesh.
+fn vertex_labels_from_cloud(
+    mesh: &Mesh,
+    points: &[[f64; 3]],
+    labels: &[u16],
+) -> Result<Vec<u16>, String> {
+    if points.len() != labels.len() {
+        return Err(format!(
+            "{} labels for {} cloud points; expected one per point",
+            labels.len(),
+            points.len()
+        ));
+    }
+    let grid = odg_geom::nearest::PointGrid::new(points)
+        .ok_or_else(|| "the labelled cloud is empty or has a non-finite coordinate".to_string())?;
+    let mut distances = Vec::with_capacity(mesh.vertices.len());
+    let out: Vec<u16> = mesh
+        .vertices
+        .iter()
+        .map(|v| {
+            let (i, d) = grid.nearest(&[v[0], v[1], v[2]]);
+            distances.push(d);
+            labels[i]
+        })
+        .collect();
+    distances.sort_by(f64::total_cmp);
+    let median = distances.get(distances.len() / 2).copied().unwrap_or(0.0);
+    let vertices: Vec<Point3> = mesh.vertices.iter().map(|v| Point3::from(*v)).collect();
+    let diagonal = max_diagonal_of_points(&vertices);
+    if median > MAX_CLOUD_OFFSET_SHARE * diagonal {
+        return Err(format!(
+            "the labelled cloud lies {median:.4} (median, file units) from the mesh's vertices, more than {:.0}% of its diagonal {diagonal:.4}: give the cloud in the mesh file's frame and units",
+            MAX_CLOUD_OFFSET_SHARE * 100.0
+        ));
+    }
+    Ok(out)
+}
+
 fn face_labels(
     path: &Path,
     id: &str,
@@ -231,9 +284,17 @@ fn face_labels(
         id: id.to_string(),
         reason,
     };
-    let (list, what, expected) = match labels {
-        GivenLabels::PerFace(l) => (l, "face", mesh.faces.len()),
-        GivenLabels::PerVertex(l) => (l, "vertex", mesh.vertices.len()),
+    let from_cloud: Option<Vec<u16>> = match labels {
+        GivenLabels::PerPoint { points, labels } => {
+            Some(vertex_labels_from_cloud(mesh, points, labels).map_err(bad)?)
+        }
+        _ => None,
+    };
+    let (list, what, expected, per_vertex) = match (labels, &from_cloud) {
+        (_, Some(l)) => (l, "vertex", mesh.vertices.len(), true),
+        (GivenLabels::PerFace(l), None) => (l, "face", mesh.faces.len(), false),
+        (GivenLabels::PerVertex(l), None) => (l, "vertex", mesh.vertices.len(), true),
+        (GivenLabels::PerPoint { labels, .. }, None) => (labels, "point", labels.len(), false),
     };
     if list.len() != expected {
         return Err(bad(format!(
@@ -251,10 +312,11 @@ fn face_labels(
             num_parts.saturating_sub(1)
         )));
     }
-    Ok(match labels {
-        GivenLabels::PerFace(l) => l.clone(),
-        GivenLabels::PerVertex(l) => mesh
-            .faces
+    Ok(if !per_vertex {
+        list.clone()
+    } else {
+        let l = list;
+        mesh.faces
             .iter()
             .map(|f| {
                 let c = f.map(|v| l[v as usize]);
@@ -266,7 +328,7 @@ fn face_labels(
                     *c.iter().min().expect("three corners")
                 }
             })
-            .collect(),
+            .collect()
     })
 }
 

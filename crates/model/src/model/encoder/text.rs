@@ -59,6 +59,31 @@ impl InstructionEncoder {
         let states = self.model.forward(ids, valid.clone()).detach();
         (states, valid)
     }
+
+    /// Sentence embeddings (sentence-transformers: masked mean, L2-normalised), one
+    /// 384-vector per text, without gradient. Cosine similarity is their dot product.
+    pub fn sentence_embeddings(&self, texts: &[&str], device: &Device) -> Result<Vec<Vec<f32>>> {
+        if texts.is_empty() {
+            return Ok(Vec::new());
+        }
+        let batch = self.tokenizer.encode_batch(texts, self.max_tokens);
+        let (b, t) = (batch.ids.len(), batch.ids.first().map_or(0, Vec::len));
+        let ids: Vec<i64> = batch.ids.concat().into_iter().map(i64::from).collect();
+        let valid: Vec<f32> = batch.valid.concat().into_iter().map(f32::from).collect();
+        let ids = Tensor::<2, Int>::from_data(TensorData::new(ids, [b, t]), device);
+        let valid = Tensor::<2>::from_data(TensorData::new(valid, [b, t]), device);
+        let e = self.model.sentence_embedding(ids, valid).detach();
+        let h = e.dims()[1];
+        let flat =
+            e.into_data()
+                .try_to_vec::<f32>()
+                .map_err(|e| crate::ModelError::BadInputShape {
+                    name: "sentence embeddings".into(),
+                    found: vec![b, h],
+                    expected: format!("f32 values ({e:?})"),
+                })?;
+        Ok(flat.chunks(h).map(<[f32]>::to_vec).collect())
+    }
 }
 
 #[cfg(test)]
@@ -100,6 +125,33 @@ mod tests {
         let loaded = InstructionEncoder::load(&odg_core::paths::minilm_dir(), 64, &device).unwrap();
         let (states, _) = loaded.encode(&["pour the tea", "hand over the knife"], &device);
         assert_eq!(states.into_data().try_to_vec::<f32>().unwrap(), pretrained);
+    }
+
+    #[test]
+    fn sentence_embeddings_rank_a_paraphrase_above_an_unrelated_phrase() {
+        let device = Device::flex();
+        let encoder =
+            InstructionEncoder::load(&odg_core::paths::minilm_dir(), 64, &device).unwrap();
+        let e = encoder
+            .sentence_embeddings(
+                &[
+                    "pour water from the mug",
+                    "pour some tea out of the cup",
+                    "cut the bread",
+                ],
+                &device,
+            )
+            .unwrap();
+        assert_eq!(e.len(), 3);
+        let dot = |a: &[f32], b: &[f32]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f32>();
+        assert!((dot(&e[0], &e[0]) - 1.0).abs() < 1e-4, "unit length");
+        assert!(dot(&e[0], &e[1]) > dot(&e[0], &e[2]) + 0.1);
+        assert!(
+            encoder
+                .sentence_embeddings(&[], &device)
+                .unwrap()
+                .is_empty()
+        );
     }
 
     #[test]
