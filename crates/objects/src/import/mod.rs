@@ -480,7 +480,10 @@ pub fn import_mesh_file(
                 reason,
             }
         })?;
-        let (olo, ohi) = mesh.aabb().expect("mesh has vertices");
+        let (olo, ohi) = mesh.aabb().ok_or_else(|| ObjectsError::Unrepairable {
+            path: path.to_path_buf(),
+            reason: "the mesh has no vertices".into(),
+        })?;
         let (nlo, nhi) = r.mesh.aabb().ok_or_else(|| ObjectsError::Unrepairable {
             path: path.to_path_buf(),
             reason: "the re-meshed solid is empty".into(),
@@ -519,7 +522,10 @@ pub fn import_mesh_file(
     let mesh = if target.keep_frame {
         mesh
     } else {
-        let (lo, hi) = mesh.aabb().expect("mesh has vertices");
+        let (lo, hi) = mesh.aabb().ok_or_else(|| ObjectsError::Unrepairable {
+            path: path.to_path_buf(),
+            reason: "the solid has no vertices".into(),
+        })?;
         let centre = (lo.coords + hi.coords) * 0.5;
         mesh.map_vertices(|p| p - centre)
     };

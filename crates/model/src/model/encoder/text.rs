@@ -47,15 +47,22 @@ impl InstructionEncoder {
         })
     }
 
-    /// Token states `[B, T, 384]` and validity `[B, T]` of a batch of instructions, without
-    /// gradient (MiniLM is frozen), on `device`.
-    pub fn encode(&self, instructions: &[&str], device: &Device) -> (Tensor<3>, Tensor<2>) {
-        let batch = self.tokenizer.encode_batch(instructions, self.max_tokens);
+    /// Token ids `[B, T]` and validity `[B, T]` of a batch, padded to its longest member.
+    fn token_tensors(&self, texts: &[&str], device: &Device) -> (Tensor<2, Int>, Tensor<2>) {
+        let batch = self.tokenizer.encode_batch(texts, self.max_tokens);
         let (b, t) = (batch.ids.len(), batch.ids.first().map_or(0, Vec::len));
         let ids: Vec<i64> = batch.ids.concat().into_iter().map(i64::from).collect();
         let valid: Vec<f32> = batch.valid.concat().into_iter().map(f32::from).collect();
-        let ids = Tensor::<2, Int>::from_data(TensorData::new(ids, [b, t]), device);
-        let valid = Tensor::<2>::from_data(TensorData::new(valid, [b, t]), device);
+        (
+            Tensor::<2, Int>::from_data(TensorData::new(ids, [b, t]), device),
+            Tensor::<2>::from_data(TensorData::new(valid, [b, t]), device),
+        )
+    }
+
+    /// Token states `[B, T, 384]` and validity `[B, T]` of a batch of instructions, without
+    /// gradient (MiniLM is frozen), on `device`.
+    pub fn encode(&self, instructions: &[&str], device: &Device) -> (Tensor<3>, Tensor<2>) {
+        let (ids, valid) = self.token_tensors(instructions, device);
         let states = self.model.forward(ids, valid.clone()).detach();
         (states, valid)
     }
@@ -66,14 +73,9 @@ impl InstructionEncoder {
         if texts.is_empty() {
             return Ok(Vec::new());
         }
-        let batch = self.tokenizer.encode_batch(texts, self.max_tokens);
-        let (b, t) = (batch.ids.len(), batch.ids.first().map_or(0, Vec::len));
-        let ids: Vec<i64> = batch.ids.concat().into_iter().map(i64::from).collect();
-        let valid: Vec<f32> = batch.valid.concat().into_iter().map(f32::from).collect();
-        let ids = Tensor::<2, Int>::from_data(TensorData::new(ids, [b, t]), device);
-        let valid = Tensor::<2>::from_data(TensorData::new(valid, [b, t]), device);
+        let (ids, valid) = self.token_tensors(texts, device);
         let e = self.model.sentence_embedding(ids, valid).detach();
-        let h = e.dims()[1];
+        let [b, h] = e.dims();
         let flat =
             e.into_data()
                 .try_to_vec::<f32>()
