@@ -2,6 +2,10 @@
 //! pass energy and depth under several squeeze settings, printing per setting how many hold
 //! under each protocol (and per grasp the numbers behind it).
 //! `cargo run --release -p odg-synth --example squeeze_diag -- SEED CANDIDATES CONFIG.json|- ID...`
+//! Environment: `VARIANTS=default` (only the config's squeeze) or `pregrasp` (nearer
+//! pregrasps); `SETTLE=1` / `CLOSE=1` settle / close each grasp in MuJoCo before the depth
+//! check, as `post.settle_in_simulator` / `close_in_simulator` do; `VERBOSE=1` prints each
+//! grasp, with MuJoCo's hand–object contacts at the reset to it (`t0`, geom:distance mm).
 use odg_core::grasp_file::ParsedGrasp;
 use odg_sim::Protocol;
 use odg_synth::pipeline::{
@@ -61,12 +65,30 @@ fn main() {
         ),
     ];
     // VARIANTS=default: only the config's own post settings.
-    let variants: Vec<(&str, PostConfig)> =
-        if std::env::var("VARIANTS").is_ok_and(|v| v == "default") {
-            vec![("config", config.post)]
-        } else {
-            variants
-        };
+    // VARIANTS=pregrasp: the config's squeeze from pregrasps nearer the grasp.
+    let variants: Vec<(&str, PostConfig)> = match std::env::var("VARIANTS").as_deref() {
+        Ok("default") => vec![("config", config.post)],
+        Ok("pregrasp") => vec![
+            ("config", config.post),
+            (
+                "pregrasp 0.25 open, 1.5 cm",
+                PostConfig {
+                    pregrasp_open_fraction: 0.25,
+                    pregrasp_backoff_m: 0.015,
+                    ..config.post
+                },
+            ),
+            (
+                "pregrasp 0.1 open, 0.5 cm",
+                PostConfig {
+                    pregrasp_open_fraction: 0.1,
+                    pregrasp_backoff_m: 0.005,
+                    ..config.post
+                },
+            ),
+        ],
+        _ => variants,
+    };
     let mut totals = vec![(0usize, 0usize, 0usize); variants.len()];
     let (mut all, mut energy_ok, mut depth_ok) = (0, 0, 0);
     let (mut t_opt, mut t_sim) = (0.0, 0.0);
@@ -123,12 +145,45 @@ fn main() {
         }
         print!("{id}: energy {before_snap} before snap;");
         all += batch.len();
-        let good: Vec<_> = batch
-            .iter()
-            .filter(|c| {
-                c.terms.force_closure <= f.max_force_closure
-                    && c.terms.distance_m <= f.max_distance_m
+        let energetic: Vec<odg_synth::optimize::Candidate> =
+            batch.iter().filter(|c| pass(c)).cloned().collect();
+        // SETTLE=1 / CLOSE=1: what `post.settle_in_simulator` / `close_in_simulator` do, before
+        // the depth check as in the pipeline (without its second energy check): each grasp
+        // settled in MuJoCo (fixed object, the drives holding the grasp's joints, penetrating
+        // links pushed out), then each finger joint closed towards the squeeze target until its
+        // link, or one beyond it, touches the object (the collision capsules, not the meshes).
+        let energetic: Vec<_> = energetic
+            .into_iter()
+            .map(|mut c| {
+                if std::env::var("SETTLE").is_ok() {
+                    if let Ok(s) = prepared.simulator.settle(&c.action) {
+                        c.action = s.settled;
+                    }
+                }
+                if std::env::var("CLOSE").is_ok() {
+                    let (_, sq) = pregrasp_and_squeeze_at_contacts(
+                        &hand,
+                        &prepared,
+                        &c.action,
+                        &c.contacts,
+                        &config.post,
+                    )
+                    .unwrap();
+                    if let Ok((closed, _)) = prepared.simulator.close_until_contact(
+                        &c.action,
+                        &sq.joints_rad,
+                        config.post.close_step_rad,
+                        2,
+                        config.post.close_max_increments,
+                    ) {
+                        c.action = closed.settled;
+                    }
+                }
+                c
             })
+            .collect();
+        let good: Vec<_> = energetic
+            .into_iter()
             .filter_map(|c| {
                 let (depth, _) = grasp_contacts(&hand, &prepared, &c.action, &config.post).ok()?;
                 Some((c, depth))
@@ -175,12 +230,24 @@ fn main() {
             print!(" [{name}: paper {paper} six {six} both {both}]");
             if verbose {
                 println!();
+                let mut rollout = odg_sim::rollout::Rollout::new(prepared.simulator.paper_scene());
                 for ((c, depth), (s, p)) in good.iter().zip(sims.iter().zip(&parsed)) {
+                    // MuJoCo's hand-object contacts at the grasp, before any step.
+                    let t0: Vec<(String, f64)> = match c.action.try_root_pose() {
+                        Ok(root) if rollout.reset(&root, &c.action.joints_rad).is_ok() => {
+                            rollout.hand_object_contact_list()
+                        }
+                        _ => Vec::new(),
+                    };
+                    let t0_names: Vec<String> = t0
+                        .iter()
+                        .map(|(n, d)| format!("{}:{:.1}", n.trim_start_matches("robot0:"), d * 1e3))
+                        .collect();
                     let dq: f64 = (0..22)
                         .map(|k| (p.squeeze.unwrap().joints_rad[k] - c.action.joints_rad[k]).abs())
                         .fold(0.0, f64::max);
                     println!(
-                        "    #{:<3} efc {:.3} edis {:.4} depth {:.4} | init_pen {:.4} paper {} disp {:.3} contacts {} six {} dirs {} | max dq {:.3}",
+                        "    #{:<3} efc {:.3} edis {:.4} depth {:.4} | init_pen {:.4} paper {} disp {:.3} contacts {} six {} dirs {} | max dq {:.3} | t0 {}",
                         c.index,
                         c.terms.force_closure,
                         c.terms.distance_m,
@@ -195,7 +262,8 @@ fn main() {
                             .iter()
                             .filter(|d| d.success)
                             .count()),
-                        dq
+                        dq,
+                        t0_names.join(" ")
                     );
                 }
             }

@@ -99,6 +99,23 @@ pub struct PostConfig {
     pub snap_iterations: usize,
     /// Largest change of any joint in the snap, radians (default 0.2).
     pub snap_max_rad: f64,
+    /// After the energy thresholds, settle each grasp in MuJoCo (`odg_sim::Simulator::settle`:
+    /// the object fixed, the drives holding the grasp's joints, penetrating links pushed out)
+    /// and go on with the settled joints (default false). Why: the energies see the hand's
+    /// visual meshes, the simulator its collision capsules, which reach up to ~2.5 mm into the
+    /// object at a snapped grasp; unbalanced, that push throws the object out of the hand the
+    /// moment the paper's protocol starts.
+    pub settle_in_simulator: bool,
+    /// Then close each finger joint in MuJoCo towards the grasp's squeeze target until its
+    /// link, or one beyond it, touches the object, and go on from there (default false). Why:
+    /// along a phalanx's pad the visual mesh, where the contact candidates lie, is 1–1.5 mm
+    /// outside the collision capsule, so a finger touching in the energies may not touch in the
+    /// simulator, and under the paper's protocol the object falls before the squeeze closes it.
+    pub close_in_simulator: bool,
+    /// Closing in MuJoCo: joint step per increment, radians (default 0.005), increments at most
+    /// (default 60), 2 steps each.
+    pub close_step_rad: f64,
+    pub close_max_increments: u32,
 }
 
 impl Default for PostConfig {
@@ -115,6 +132,10 @@ impl Default for PostConfig {
             snap_to_surface: true,
             snap_iterations: 3,
             snap_max_rad: 0.2,
+            settle_in_simulator: false,
+            close_in_simulator: false,
+            close_step_rad: 0.005,
+            close_max_increments: 60,
         }
     }
 }
@@ -908,6 +929,13 @@ pub fn check_candidates<K: Kinematics>(
             }
         })
         .collect();
+    stages.postprocess += t.elapsed().as_secs_f64();
+    if config.post.settle_in_simulator || config.post.close_in_simulator {
+        let t = Instant::now();
+        fit_in_simulator(hand, object, synth_object, config, &mut checked)?;
+        stages.simulate += t.elapsed().as_secs_f64();
+    }
+    let t = Instant::now();
     checked
         .par_iter_mut()
         .filter(|c| c.verdict == Verdict::Kept)
@@ -959,6 +987,66 @@ pub fn check_candidates<K: Kinematics>(
         c.sim = Some(sim);
     }
     Ok(checked)
+}
+
+/// `post.settle_in_simulator` / `close_in_simulator`: the candidates still `Kept` are settled
+/// in MuJoCo, then closed onto the object there, and go on with the joints reached (the root
+/// does not move) and the energies there, which must pass the thresholds again. A grasp MuJoCo
+/// cannot settle or close keeps the joints it had (its rollout will say why).
+fn fit_in_simulator<K: Kinematics>(
+    hand: &SynthHand<K>,
+    object: &PreparedObject,
+    synth_object: &SynthObject<'_>,
+    config: &SynthConfig,
+    checked: &mut [CheckedCandidate],
+) -> Result<(), SynthError> {
+    use rayon::prelude::*;
+    let (f, post) = (&config.filters, &config.post);
+    checked
+        .par_iter_mut()
+        .filter(|c| c.verdict == Verdict::Kept)
+        .try_for_each(|c| -> Result<(), SynthError> {
+            let mut fitted = c.candidate.action;
+            if post.settle_in_simulator {
+                if let Ok(s) = object.simulator.settle(&fitted) {
+                    fitted = s.settled;
+                }
+            }
+            if post.close_in_simulator {
+                let (_, squeeze) = pregrasp_and_squeeze_at_contacts(
+                    hand,
+                    object,
+                    &fitted,
+                    &c.candidate.contacts,
+                    post,
+                )?;
+                if let Ok((closed, _)) = object.simulator.close_until_contact(
+                    &fitted,
+                    &squeeze.joints_rad,
+                    post.close_step_rad,
+                    2,
+                    post.close_max_increments,
+                ) {
+                    fitted = closed.settled;
+                }
+            }
+            c.candidate.terms = crate::energy::evaluate(
+                hand,
+                synth_object,
+                &config.weights,
+                &fitted,
+                &c.candidate.contacts,
+                0.0,
+            )?
+            .terms;
+            c.candidate.action = fitted;
+            if !(c.candidate.terms.force_closure <= f.max_force_closure
+                && c.candidate.terms.distance_m <= f.max_distance_m)
+            {
+                c.verdict = Verdict::Energy;
+            }
+            Ok(())
+        })
 }
 
 /// The shard record of a kept candidate: its grasp, pregrasp and squeeze, energies, depth,
@@ -1069,6 +1157,99 @@ mod tests {
             a.joints_rad[q] += step[q];
         }
         a
+    }
+
+    #[test]
+    fn settling_in_the_simulator_backs_pressed_fingers_out_and_rescores_the_grasp() {
+        let hand = crate::adapters::hand::synth_hand(
+            odg_hand::HandModel::try_shadow_default().expect("the Shadow Hand (scripts/setup)"),
+        )
+        .unwrap();
+        let mesh = odg_sim::demo::demo_cylinder();
+        let config = SynthConfig {
+            post: PostConfig {
+                settle_in_simulator: true,
+                ..PostConfig::default()
+            },
+            ..SynthConfig::default()
+        };
+        let object =
+            PreparedObject::try_new("demo-cylinder", "cylinder", &mesh, &[], &[], &config, 0)
+                .unwrap();
+        let surface = object.energy_surface();
+        let synth_object = object.synth_object(&surface);
+        // The demo grasp touches the cylinder; pressing every finger twice its squeeze further
+        // in drives the capsules ~3 cm into it. The drives keep targeting those joints, so
+        // settling backs them out only part of the way (docs/SIM.md: 33 to 23 mm).
+        let demo = odg_sim::demo::design_cylinder_grasp(&object.simulator).unwrap();
+        let mut pressed = demo.grasp;
+        for q in 0..NUM_FINGER_JOINTS {
+            let [lo, hi] = hand.geometry.joint_limits_rad[q];
+            let squeeze = demo.squeeze.unwrap().joints_rad[q];
+            pressed.joints_rad[q] =
+                (pressed.joints_rad[q] + 2.0 * (squeeze - pressed.joints_rad[q])).clamp(lo, hi);
+        }
+        let contacts = nearest_fingertip_contacts(&hand, &object, &pressed).unwrap();
+        let terms = crate::energy::evaluate(
+            &hand,
+            &synth_object,
+            &config.weights,
+            &pressed,
+            &contacts,
+            0.0,
+        )
+        .unwrap()
+        .terms;
+        let candidate = Candidate {
+            index: 0,
+            stream_seed: 0,
+            initial: pressed,
+            action: pressed,
+            contacts: contacts.clone(),
+            terms,
+            acceptance_rate: 0.0,
+        };
+        let mut checked = vec![CheckedCandidate {
+            candidate,
+            verdict: Verdict::Kept,
+            depth_m: None,
+            contacts: Vec::new(),
+            pregrasp: None,
+            squeeze: None,
+            sim: None,
+        }];
+        fit_in_simulator(&hand, &object, &synth_object, &config, &mut checked).unwrap();
+        let settled = checked[0].candidate.action;
+        assert_eq!(
+            settled.translation_m, pressed.translation_m,
+            "the root stays"
+        );
+        assert_eq!(settled.rot6d, pressed.rot6d, "the root stays");
+        let penetration =
+            |a: &GraspAction| object.simulator.settle(a).unwrap().initial_penetration_m;
+        let (before, after) = (penetration(&pressed), penetration(&settled));
+        assert!(
+            before > 0.003 && after < 0.8 * before,
+            "MuJoCo penetration {before} m pressed, {after} m settled"
+        );
+        let rescored = crate::energy::evaluate(
+            &hand,
+            &synth_object,
+            &config.weights,
+            &settled,
+            &contacts,
+            0.0,
+        )
+        .unwrap()
+        .terms;
+        assert_eq!(
+            checked[0].candidate.terms, rescored,
+            "energies of the settled grasp"
+        );
+        let f = &config.filters;
+        let passes = rescored.force_closure <= f.max_force_closure
+            && rescored.distance_m <= f.max_distance_m;
+        assert_eq!(checked[0].verdict == Verdict::Kept, passes);
     }
 
     #[test]
