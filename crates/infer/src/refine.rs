@@ -84,14 +84,15 @@ pub fn task_region(points: &[[f32; 6]], affordance: &[f32], config: &RefineConfi
 
 /// The synthesis settings refinement and validation use: OpenDex-Scale's energy and filters
 /// (`configs/opendex-scale.json`: the friction-cone E_fc with μ = 1, the simulator's
-/// friction, and since session 14 the settling in MuJoCo, `post.settle_in_simulator`), so that
-/// a returned grasp passed what a synthesised training grasp passed. With the frictionless
-/// E_fc ≤ 1 of the synthesis defaults nearly every sample of the model failed the energy check
-/// before simulation (57–64 of 64 on a mug, a hammer and a bottle).
+/// friction), so that a returned grasp passed what a synthesised training grasp passed. With
+/// the frictionless E_fc ≤ 1 of the synthesis defaults nearly every sample of the model failed
+/// the energy check before simulation (57–64 of 64 on a mug, a hammer and a bottle). The
+/// synthesis's settling in MuJoCo (`post.settle_in_simulator`) is not applied: it raised the
+/// passes per request 1.6× (docs/MODEL.md) but broke grasps that held as they were (a training
+/// bottle's own grasps, `retrieval_on_a_mesh_in_a_random_pose_returns_grasps_in_its_frame_that_hold`).
 pub fn validation_config() -> SynthConfig {
     let mut config = SynthConfig::default();
     config.weights.force_closure_friction = 1.0;
-    config.post.settle_in_simulator = true;
     config
 }
 
