@@ -47,6 +47,13 @@ impl Default for FilterConfig {
     }
 }
 
+impl FilterConfig {
+    /// Whether `terms` are within the energy thresholds (E_fc and E_dis).
+    pub fn passes_energies(&self, terms: &crate::energy::EnergyTerms) -> bool {
+        terms.force_closure <= self.max_force_closure && terms.distance_m <= self.max_distance_m
+    }
+}
+
 /// How the squeeze pose is derived from a grasp (see [`pregrasp_and_squeeze`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -912,8 +919,7 @@ pub fn check_candidates<K: Kinematics>(
     let mut checked: Vec<CheckedCandidate> = batch
         .into_iter()
         .map(|candidate| {
-            let energetic = candidate.terms.force_closure <= f.max_force_closure
-                && candidate.terms.distance_m <= f.max_distance_m;
+            let energetic = f.passes_energies(&candidate.terms);
             CheckedCandidate {
                 candidate,
                 verdict: if energetic {
@@ -1040,9 +1046,7 @@ fn fit_in_simulator<K: Kinematics>(
             )?
             .terms;
             c.candidate.action = fitted;
-            if !(c.candidate.terms.force_closure <= f.max_force_closure
-                && c.candidate.terms.distance_m <= f.max_distance_m)
-            {
+            if !f.passes_energies(&c.candidate.terms) {
                 c.verdict = Verdict::Energy;
             }
             Ok(())
