@@ -368,8 +368,9 @@ fn grasp_output_is_read_by_sim_eval_and_metrics() {
 }
 
 /// `--refine --validate --candidates`: the file holds only grasps that passed both MuJoCo
-/// protocols, each with its verdicts, and says how many were tried and passed; `sim eval`
-/// on the returned grasps (with the pregrasp and squeeze the checks ran) agrees.
+/// protocols, each with its verdicts, and says how many were tried and passed (the checks run
+/// eight at a time and stop once `-n` have passed); `sim eval` on the returned grasps (with the
+/// pregrasp and squeeze the checks ran) agrees.
 #[test]
 fn validated_grasps_all_pass_and_say_so() {
     let d = tempfile::tempdir().expect("tempdir");
@@ -392,14 +393,22 @@ fn validated_grasps_all_pass_and_say_so() {
     ]);
     let stdout = String::from_utf8_lossy(&r.stdout);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    assert!(stdout.contains("validated 24 candidates"), "{stdout}");
     let file: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("grasps.json")).expect("file"))
             .expect("json");
     let generation = &file["generation"];
     assert_eq!(generation["refined"], true);
-    assert_eq!(generation["candidates_tried"], 24);
+    let tried = generation["candidates_tried"].as_u64().expect("tried");
     let passed = generation["candidates_passed"].as_u64().expect("passed");
+    assert!(
+        stdout.contains(&format!("validated {tried} candidates")),
+        "{stdout}"
+    );
+    // Staged: whole chunks of eight until 3 passed, or all 24.
+    assert!(
+        tried == 24 || (tried % 8 == 0 && passed >= 3),
+        "tried {tried}, passed {passed}: {stdout}"
+    );
     let grasps = file["grasps"].as_array().expect("grasps");
     assert_eq!(grasps.len() as u64, passed.min(3), "{file}");
     if (passed as usize) < 3 {
@@ -412,7 +421,7 @@ fn validated_grasps_all_pass_and_say_so() {
         .as_object()
         .map(|m| m.values().map(|v| v.as_u64().unwrap_or(0)).sum())
         .unwrap_or(0);
-    assert_eq!(failed + passed, 24, "{generation}");
+    assert_eq!(failed + passed, tried, "{generation}");
     for g in grasps {
         assert_eq!(g["source"], "model+refine");
         assert_eq!(g["check"]["verdict"], "kept");
@@ -449,6 +458,17 @@ fn validated_grasps_all_pass_and_say_so() {
     ]);
     assert!(!r.status.success());
     assert!(String::from_utf8_lossy(&r.stderr).contains("needs --validate"));
+    let r = grasp(&[
+        "--object",
+        "bottle/005",
+        "--instruction",
+        "hold the bottle",
+        "--validate-all",
+        "--out",
+        out.to_str().expect("utf8"),
+    ]);
+    assert!(!r.status.success());
+    assert!(String::from_utf8_lossy(&r.stderr).contains("--validate-all needs --validate"));
 }
 
 /// A mesh file with a parts sidecar (`objects export`, `objects import --out-dir`) brings its
@@ -524,11 +544,25 @@ fn retrieval_candidates_are_validated_beside_the_models_and_name_their_source() 
     let stdout = String::from_utf8_lossy(&r.stdout);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     assert!(stdout.contains("retrieved 8 candidates"), "{stdout}");
-    assert!(stdout.contains("validated 11 candidates"), "{stdout}");
     let file: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("grasps.json")).expect("file"))
             .expect("json");
-    assert_eq!(file["generation"]["candidates_tried"], 11);
+    // The 8 retrieved candidates are checked first (one chunk); the 3 model samples only when
+    // fewer than 3 of those passed.
+    let tried = file["generation"]["candidates_tried"]
+        .as_u64()
+        .expect("tried");
+    let passed = file["generation"]["candidates_passed"]
+        .as_u64()
+        .expect("passed");
+    assert!(
+        (tried == 8 && passed >= 3) || tried == 11,
+        "tried {tried}, passed {passed}: {stdout}"
+    );
+    assert!(
+        stdout.contains(&format!("validated {tried} candidates")),
+        "{stdout}"
+    );
     let grasps = file["grasps"].as_array().expect("grasps");
     let pool = odg_objects::ObjectPool::builtin();
     let mut from_retrieval = 0;
@@ -545,6 +579,10 @@ fn retrieval_candidates_are_validated_beside_the_models_and_name_their_source() 
             from_retrieval += 1;
         } else {
             assert_eq!(source, "model", "{g}");
+            assert_eq!(
+                tried, 11,
+                "a model grasp checked after 3 retrieved ones passed"
+            );
         }
     }
     assert!(

@@ -145,6 +145,22 @@ impl HandModel {
         build(&world, options)
     }
 
+    /// This hand with each link's surface (points, contact candidates, spheres) taken from
+    /// the geoms MuJoCo collides (`contype` or `conaffinity` non-zero) instead of its visual
+    /// meshes; links without collision geoms keep theirs. The Shadow Hand's capsules differ
+    /// from its visual meshes by ~1.5 mm (docs/SYNTH.md), which is enough to drop a grasp
+    /// optimised on one and simulated on the other.
+    pub fn with_collision_surfaces(mut self) -> HandModel {
+        for link in &mut self.links {
+            let collision: Vec<&LinkGeom> =
+                link.geoms.iter().filter(|g| !g.is_visual_only()).collect();
+            if !collision.is_empty() {
+                link.surface_mesh = merge(collision.into_iter().map(|g| &g.mesh_in_link));
+            }
+        }
+        self
+    }
+
     /// The MJCF file this hand was loaded from.
     pub fn source_path(&self) -> &Path {
         &self.source
@@ -628,5 +644,51 @@ mod tests {
                 l.name
             );
         }
+    }
+
+    #[test]
+    fn collision_surfaces_put_each_fingertip_surface_on_its_capsule() {
+        let visual =
+            HandModel::try_shadow_default().expect("Shadow Hand MJCF: run bash scripts/setup");
+        let collision = visual.clone().with_collision_surfaces();
+        let mut capsule_links = 0;
+        for (v, c) in visual.links().iter().zip(collision.links()) {
+            let capsules: Vec<&LinkGeom> = c
+                .geoms
+                .iter()
+                .filter(|g| !g.is_visual_only())
+                .filter(|g| matches!(g.shape, GeomShape::Capsule { .. }))
+                .collect();
+            if capsules.len() != 1 || c.geoms.iter().filter(|g| !g.is_visual_only()).count() != 1 {
+                continue;
+            }
+            capsule_links += 1;
+            let GeomShape::Capsule {
+                radius_m,
+                half_length_m,
+            } = capsules[0].shape
+            else {
+                unreachable!()
+            };
+            // Every vertex lies on the capsule: radius from its axis segment.
+            let geom_from_link = capsules[0].link_from_geom.inverse();
+            for p in &c.surface_mesh.vertices {
+                let q = geom_from_link * Point3::from(*p);
+                let z = q.z.clamp(-half_length_m, half_length_m);
+                let r = (q - Point3::new(0.0, 0.0, z)).norm();
+                assert!(
+                    (r - radius_m).abs() < 1e-9,
+                    "{}: vertex {r} m from the axis, capsule radius {radius_m} m",
+                    c.name
+                );
+            }
+            assert_ne!(
+                v.surface_mesh.vertices.len(),
+                c.surface_mesh.vertices.len(),
+                "{}: the visual mesh was kept",
+                c.name
+            );
+        }
+        assert!(capsule_links >= 5, "{capsule_links} links with one capsule");
     }
 }

@@ -87,9 +87,10 @@ pub fn task_region(points: &[[f32; 6]], affordance: &[f32], config: &RefineConfi
 /// friction), so that a returned grasp passed what a synthesised training grasp passed. With
 /// the frictionless E_fc ≤ 1 of the synthesis defaults nearly every sample of the model failed
 /// the energy check before simulation (57–64 of 64 on a mug, a hammer and a bottle). The
-/// synthesis's settling in MuJoCo (`post.settle_in_simulator`) is not applied: it raised the
-/// passes per request 1.6× (docs/MODEL.md) but broke grasps that held as they were (a training
-/// bottle's own grasps, `retrieval_on_a_mesh_in_a_random_pose_returns_grasps_in_its_frame_that_hold`).
+/// synthesis's settling in MuJoCo (`post.settle_in_simulator`) is off here: applied to every
+/// grasp it broke grasps that held as they were (a training bottle's own grasps,
+/// `retrieval_on_a_mesh_in_a_random_pose_returns_grasps_in_its_frame_that_hold`);
+/// [`GraspChecker::validate`] settles only the grasps that fail as they are.
 pub fn validation_config() -> SynthConfig {
     let mut config = SynthConfig::default();
     config.weights.force_closure_friction = 1.0;
@@ -171,7 +172,8 @@ impl GraspChecker {
         config: SynthConfig,
     ) -> Result<GraspChecker> {
         let hand = HandModel::try_shadow_default().map_err(|e| stage("loading the hand", e))?;
-        let hand = odg_synth::adapters::hand::synth_hand(hand).map_err(|e| stage("hand", e))?;
+        let hand = odg_synth::adapters::hand::synth_hand(config.hand_surface.hand(hand))
+            .map_err(|e| stage("hand", e))?;
         // The size limits are synthesis's choice of what to spend candidates on; a user's
         // object is checked whatever its size.
         let config = SynthConfig {
@@ -231,8 +233,67 @@ impl GraspChecker {
     }
 
     /// Runs each grasp through the synthesis's checks (snap, energies, depth, pregrasp and
-    /// squeeze, both MuJoCo protocols), in input order.
+    /// squeeze, both MuJoCo protocols), in input order. A grasp that passes the energies but
+    /// fails later is checked a second time settled in MuJoCo first (`post.settle_in_simulator`:
+    /// the energies see the hand's visual meshes, MuJoCo its capsules, ~1.5 mm apart) and
+    /// returned settled when that passes. Settling every grasp broke some that held as they
+    /// were; settling only the failures keeps both (docs/MODEL.md).
     pub fn validate(&self, actions: &[GraspAction]) -> Result<Vec<Checked>> {
+        let mut checked = self.check(actions, &self.config)?;
+        let retry: Vec<usize> = (0..checked.len())
+            .filter(|&i| !matches!(checked[i].verdict, Verdict::Kept | Verdict::Energy))
+            .collect();
+        if retry.is_empty() || self.config.post.settle_in_simulator {
+            return Ok(checked);
+        }
+        let mut settling = self.config.clone();
+        settling.post.settle_in_simulator = true;
+        let again: Vec<GraspAction> = retry.iter().map(|&i| actions[i]).collect();
+        for (i, settled) in retry.into_iter().zip(self.check(&again, &settling)?) {
+            if settled.verdict == Verdict::Kept {
+                checked[i] = settled;
+            }
+        }
+        Ok(checked)
+    }
+
+    /// Validates `actions` in the order `order` (indices into `actions`), `chunk` at a time,
+    /// until `wanted` have passed or the order is exhausted; the result has one entry per
+    /// action, `None` for those never reached. A request for ten passing grasps then simulates
+    /// only as many candidates as it takes (docs/MODEL.md), the same grasps as [`validate`]
+    /// would find for those reached.
+    ///
+    /// [`validate`]: GraspChecker::validate
+    pub fn validate_until(
+        &self,
+        actions: &[GraspAction],
+        order: &[usize],
+        wanted: usize,
+        chunk: usize,
+    ) -> Result<Vec<Option<Checked>>> {
+        if let Some(&bad) = order.iter().find(|&&i| i >= actions.len()) {
+            return Err(stage(
+                "validating",
+                format!("order names candidate {bad} of {}", actions.len()),
+            ));
+        }
+        let mut out: Vec<Option<Checked>> = vec![None; actions.len()];
+        let mut passed = 0;
+        for indices in order.chunks(chunk.max(1)) {
+            if passed >= wanted {
+                break;
+            }
+            let batch: Vec<GraspAction> = indices.iter().map(|&i| actions[i]).collect();
+            for (&i, checked) in indices.iter().zip(self.validate(&batch)?) {
+                passed += usize::from(checked.verdict == Verdict::Kept);
+                out[i] = Some(checked);
+            }
+        }
+        Ok(out)
+    }
+
+    /// One pass of the synthesis's checks under `config`, in input order.
+    fn check(&self, actions: &[GraspAction], config: &SynthConfig) -> Result<Vec<Checked>> {
         let surface = self.object.energy_surface();
         let object = self.object.synth_object(&surface);
         let candidates: Vec<Candidate> = actions
@@ -241,16 +302,10 @@ impl GraspChecker {
             .map(|(i, a)| -> Result<Candidate> {
                 let contacts = nearest_fingertip_contacts(&self.hand, &self.object, a)
                     .map_err(|e| stage("contacts", e))?;
-                let terms = odg_synth::evaluate(
-                    &self.hand,
-                    &object,
-                    &self.config.weights,
-                    a,
-                    &contacts,
-                    0.0,
-                )
-                .map_err(|e| stage("energies", e))?
-                .terms;
+                let terms =
+                    odg_synth::evaluate(&self.hand, &object, &config.weights, a, &contacts, 0.0)
+                        .map_err(|e| stage("energies", e))?
+                        .terms;
                 Ok(Candidate {
                     index: i,
                     stream_seed: 0,
@@ -267,7 +322,7 @@ impl GraspChecker {
             &self.hand,
             &self.object,
             &object,
-            &self.config,
+            config,
             candidates,
             &mut stages,
         )
@@ -279,6 +334,71 @@ impl GraspChecker {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A training bottle with six of its own synthesised grasps (the committed data).
+    fn bottle_and_its_grasps() -> (GraspChecker, Vec<GraspAction>) {
+        let object = ObjectInput::from_pool("bottle/003", 256).expect("pool object");
+        let shard = odg_core::paths::repo_root().join("data/opendex-scale/bottle__003.parquet");
+        let records = odg_synth::shard::read_parquet(&shard).expect("the committed shard");
+        let actions: Vec<GraspAction> = records
+            .iter()
+            .take(6)
+            .map(|r| GraspAction::try_from_slice(&r.grasp, "grasp").expect("a grasp"))
+            .collect();
+        assert_eq!(actions.len(), 6, "bottle/003 has fewer than 6 grasps");
+        let checker = GraspChecker::new(
+            &object,
+            &object.face_parts,
+            &object.part_names,
+            validation_config(),
+        )
+        .expect("checker");
+        (checker, actions)
+    }
+
+    #[test]
+    fn staged_validation_stops_after_the_chunk_that_reaches_the_wanted_passes() {
+        let (checker, actions) = bottle_and_its_grasps();
+        let all = checker.validate(&actions).expect("validate");
+        let kept = |c: &Checked| c.verdict == Verdict::Kept;
+        assert!(
+            all.iter().filter(|c| kept(c)).count() >= 2,
+            "fewer than 2 of its own grasps hold"
+        );
+        // Backwards, two at a time, until 2 have passed.
+        let order: Vec<usize> = (0..actions.len()).rev().collect();
+        let staged = checker
+            .validate_until(&actions, &order, 2, 2)
+            .expect("validate_until");
+        let mut passed = 0;
+        let mut reached = 0;
+        for chunk in order.chunks(2) {
+            if passed >= 2 {
+                assert!(
+                    chunk.iter().all(|&i| staged[i].is_none()),
+                    "checked past the stop"
+                );
+                continue;
+            }
+            for &i in chunk {
+                let c = staged[i]
+                    .as_ref()
+                    .expect("a reached candidate has its check");
+                assert_eq!(c.verdict, all[i].verdict, "candidate {i}");
+                passed += usize::from(kept(c));
+                reached += 1;
+            }
+        }
+        assert!(passed >= 2 && reached <= actions.len());
+        // Nothing wanted: nothing checked; an index outside the candidates is refused.
+        let none = checker.validate_until(&actions, &order, 0, 2).expect("ok");
+        assert!(none.iter().all(Option::is_none));
+        let err = checker
+            .validate_until(&actions, &[0, 9], 1, 2)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("candidate 9 of 6"), "{err}");
+    }
 
     #[test]
     fn task_region_takes_the_points_above_the_threshold_or_the_highest() {

@@ -30,9 +30,12 @@ fn main() {
     };
     let verbose = std::env::var("VERBOSE").is_ok();
     let pool = odg_objects::ObjectPool::builtin();
-    let hand =
-        odg_synth::adapters::hand::synth_hand(odg_hand::HandModel::try_shadow_default().unwrap())
-            .unwrap();
+    let hand = odg_synth::adapters::hand::synth_hand(
+        config
+            .hand_surface
+            .hand(odg_hand::HandModel::try_shadow_default().unwrap()),
+    )
+    .unwrap();
     let variants: Vec<(&str, PostConfig)> = vec![
         (
             "joint-push 0.15",

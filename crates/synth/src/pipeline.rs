@@ -180,6 +180,31 @@ pub struct SynthConfig {
     /// are rejected sooner (their failure counts then count six-direction failures among
     /// paper successes only).
     pub sim_early_exit: bool,
+    /// Which surface of the hand the energies, depth and contacts see (default `visual`: its
+    /// visual meshes; `collision`: the capsules and boxes MuJoCo collides). See
+    /// [`HandSurface::hand`].
+    pub hand_surface: HandSurface,
+}
+
+/// The hand surface synthesis works on.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum HandSurface {
+    /// The visual meshes (what the eval metrics and the viewer see).
+    #[default]
+    Visual,
+    /// The collision geoms (what MuJoCo simulates).
+    Collision,
+}
+
+impl HandSurface {
+    /// `hand` with this surface ([`odg_hand::HandModel::with_collision_surfaces`]).
+    pub fn hand(self, hand: odg_hand::HandModel) -> odg_hand::HandModel {
+        match self {
+            HandSurface::Visual => hand,
+            HandSurface::Collision => hand.with_collision_surfaces(),
+        }
+    }
 }
 
 impl Default for SynthConfig {
@@ -198,6 +223,7 @@ impl Default for SynthConfig {
             use_sdf_grid: true,
             sdf_grid: SdfGridConfig::default(),
             sim_early_exit: true,
+            hand_surface: HandSurface::Visual,
         }
     }
 }
@@ -294,12 +320,19 @@ impl PreparedObject {
             sim_config.paper.stop_when_dropped = config.filters.require_paper_success;
             sim_config.six_dir.stop_at_first_failure = config.filters.require_six_direction_success;
         }
-        let simulator = Simulator::try_new(mesh, &sim_config).map_err(|e| bad(&e))?;
-        let sdf_grid = if config.use_sdf_grid {
-            Some(SdfGrid::try_build(&solid, &config.sdf_grid).map_err(|e| bad(&e))?)
-        } else {
-            None
-        };
+        // The MuJoCo scenes build on one thread while the grid fills the other cores: 6–12%
+        // less than one after the other (5 pool objects of 38k–303k faces, 2 cores).
+        let (simulator, sdf_grid) = rayon::join(
+            || Simulator::try_new(mesh, &sim_config),
+            || {
+                config
+                    .use_sdf_grid
+                    .then(|| SdfGrid::try_build(&solid, &config.sdf_grid))
+                    .transpose()
+            },
+        );
+        let simulator = simulator.map_err(|e| bad(&e))?;
+        let sdf_grid = sdf_grid.map_err(|e| bad(&e))?;
         Ok(PreparedObject {
             id: id.into(),
             category: category.into(),
@@ -1319,5 +1352,20 @@ mod tests {
         );
         let bad = contact_force_joint_step(&hand, &sphere, &grasp, &[10_000], &post);
         assert!(bad.unwrap_err().to_string().contains("10000"));
+    }
+
+    #[test]
+    fn the_hand_surface_is_read_from_the_config_and_an_unknown_one_is_refused() {
+        let config: SynthConfig = serde_json::from_str(r#"{"hand_surface": "collision"}"#).unwrap();
+        assert_eq!(config.hand_surface, HandSurface::Collision);
+        let default: SynthConfig = serde_json::from_str("{}").unwrap();
+        assert_eq!(default.hand_surface, HandSurface::Visual);
+        let err = serde_json::from_str::<SynthConfig>(r#"{"hand_surface": "capsules"}"#)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("capsules") && err.contains("collision"),
+            "{err}"
+        );
     }
 }

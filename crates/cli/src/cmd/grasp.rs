@@ -60,6 +60,12 @@ pub struct Args {
     /// (default: `-n`). Fewer may pass: those are returned, and the output says so.
     #[arg(long)]
     candidates: Option<usize>,
+    /// With --validate: check every candidate. By default the checks run on eight
+    /// candidates at a time, retrieved ones first (they pass several times as often as the
+    /// model's: docs/MODEL.md), and stop once `-n` have passed; the best are then chosen
+    /// among those checked.
+    #[arg(long)]
+    validate_all: bool,
     /// Also take this many candidates from the synthesised grasps of the nearest training
     /// objects in --data (the retrieval baseline, docs/BASELINES.md): copied unchanged onto a
     /// pool object; aligned onto a mesh file's shape first (principal axes + ICP, rigid), so a
@@ -79,6 +85,7 @@ pub struct Args {
 
 /// Runs `grasp`.
 pub fn run(a: Args) -> anyhow::Result<()> {
+    let request_start = Instant::now();
     let model_dir = a
         .model
         .clone()
@@ -121,6 +128,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         Some(c) => c,
         None => a.num,
     };
+    if a.validate_all && !a.validate {
+        bail!("--validate-all needs --validate");
+    }
     if (a.data.is_some() || a.category.is_some()) && a.retrieval == 0 {
         bail!("--data and --category choose retrieval candidates: they need --retrieval K");
     }
@@ -210,6 +220,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             }
         );
     }
+    let setup_seconds = request_start.elapsed().as_secs_f64();
     let started = Instant::now();
     let generated = generator
         .generate(&object, &views, &a.instruction, drawn, a.seed)
@@ -264,6 +275,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
         retrieval_seconds = Some(t.elapsed().as_secs_f64());
     }
+    let prepare_start = Instant::now();
     let checker = if a.refine || a.validate {
         Some(
             odg_infer::refine::GraspChecker::new(
@@ -277,6 +289,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     } else {
         None
     };
+    let prepare_seconds = checker
+        .as_ref()
+        .map(|_| prepare_start.elapsed().as_secs_f64());
     let mut refine_seconds = None;
     if let Some(checker) = checker.as_ref().filter(|_| a.refine) {
         let t = Instant::now();
@@ -311,16 +326,24 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         Default::default();
     if let Some(checker) = checker.as_ref().filter(|_| a.validate) {
         let t = Instant::now();
-        let checked = checker
-            .validate(&samples)
+        let order = validation_order(&sources);
+        let wanted = if a.validate_all { usize::MAX } else { a.num };
+        let results = checker
+            .validate_until(&samples, &order, wanted, VALIDATION_CHUNK)
             .context("validating the grasps")?;
-        if checked.len() != samples.len() {
+        if results.len() != samples.len() {
             bail!(
                 "validation returned {} checks for {} candidates (expected one each, in order)",
-                checked.len(),
+                results.len(),
                 samples.len()
             );
         }
+        // The candidates checked, with their sources, in the order they were drawn.
+        let (checked, sources): (Vec<odg_infer::refine::Checked>, Vec<String>) = results
+            .into_iter()
+            .zip(&sources)
+            .filter_map(|(c, source)| c.map(|c| (c, source.clone())))
+            .unzip();
         let seconds = t.elapsed().as_secs_f64();
         for (c, source) in checked.iter().zip(&sources) {
             // "model" or "retrieval", whatever the object and refinement.
@@ -464,10 +487,26 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             .collect();
         println!("passed by source: {}", parts.join(", "));
     }
+    if let Some(p) = prepare_seconds {
+        // Where a checked request spends its time (docs/MODEL.md, the ≤ 5 s target).
+        println!(
+            "request: {:.2} s in all; before the model {setup_seconds:.2} s (checkpoint, object, views, instruction), object prepared for the checks in {p:.2} s",
+            request_start.elapsed().as_secs_f64()
+        );
+    }
+    let drawn_total = samples.len();
     if let Some((tried, passed, seconds, failed)) = &validation {
         let reasons: Vec<String> = failed.iter().map(|(k, v)| format!("{k} {v}")).collect();
         println!(
-            "validated {tried} candidates in {seconds:.2} s: {passed} passed both MuJoCo protocols{}",
+            "validated {tried} candidates{} in {seconds:.2} s: {passed} passed both MuJoCo protocols{}",
+            if *tried < drawn_total {
+                format!(
+                    " of {drawn_total} (stopped once {} passed; --validate-all checks every one)",
+                    a.num
+                )
+            } else {
+                String::new()
+            },
             if reasons.is_empty() {
                 String::new()
             } else {
@@ -482,6 +521,20 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+/// Candidates checked at a time by a staged `--validate` (a multiple of the cores, so that
+/// each chunk keeps them busy; small, so that it stops soon after `-n` have passed).
+const VALIDATION_CHUNK: usize = 8;
+
+/// The order `--validate` checks candidates in: retrieved ones first, then the model's, each
+/// in the order drawn (retrieved training grasps passed seven times as often as the model's
+/// samples: 142 against 19 of 544, docs/MODEL.md).
+fn validation_order(sources: &[String]) -> Vec<usize> {
+    let retrieved = |i: &usize| odg_eval::report::source_kind(&sources[*i]) == "retrieval";
+    let (mut first, rest): (Vec<usize>, Vec<usize>) = (0..sources.len()).partition(retrieved);
+    first.extend(rest);
+    first
 }
 
 /// The refinement settings of `--refine-config` (default: the documented defaults).

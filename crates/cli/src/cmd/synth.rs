@@ -190,8 +190,8 @@ pub fn run(args: Args) -> Result<()> {
         .map(|(_, id)| id)
         .collect();
     let hand = odg_hand::HandModel::try_shadow_default().context("loading the Shadow Hand")?;
-    let hand =
-        odg_synth::adapters::hand::synth_hand(hand).context("preparing the hand for synthesis")?;
+    let hand = odg_synth::adapters::hand::synth_hand(config.hand_surface.hand(hand))
+        .context("preparing the hand for synthesis")?;
     let load = |id: &str| -> std::result::Result<ObjectInput, String> {
         let asset = pool.asset(id).map_err(|e| e.to_string())?;
         Ok(ObjectInput {
